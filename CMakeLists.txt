@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.25)
+project(soadyn VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Serial-chain rigid multibody dynamics from the spatial operator algebra")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+option(SOADYN_WERROR "Treat warnings as errors (CI)" OFF)
+option(SOADYN_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SOADYN_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(tinyxml2 REQUIRED)
+
+# Warnings for soadyn's own targets (never -ffast-math, never -march=native).
+add_library(soadyn_warnings INTERFACE)
+# GCC 12 reports false positives that are off for GCC: -Warray-bounds inside
+# Eigen's SSE loads of float 3-vectors, and -Wrestrict inside std::string
+# concatenation (GCC bug 105329).
+target_compile_options(soadyn_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       $<$<CXX_COMPILER_ID:GNU>:-Wno-array-bounds -Wno-restrict>
+                       $<$<BOOL:${SOADYN_WERROR}>:-Werror>)
+
+add_subdirectory(core)
+add_subdirectory(io)
+add_subdirectory(apps)
+
+if(SOADYN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(SOADYN_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

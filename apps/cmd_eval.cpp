@@ -1,0 +1,168 @@
+// soadyn fd | id | mass: evaluate the dynamics row by row on CSV from stdin.
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "apps/cli.hpp"
+#include "core/crba.hpp"
+#include "core/error.hpp"
+#include "core/forward_dynamics.hpp"
+#include "core/rnea.hpp"
+#include "io/csv.hpp"
+
+namespace soadyn::cli {
+
+namespace {
+
+// A block of columns prefix0 … prefix{count−1}.
+struct ColumnGroup {
+  std::string prefix;
+  int count;
+};
+
+// Maps each expected column to its index in the table; an error names every
+// missing or unexpected column.
+std::vector<std::vector<int>> locate_columns(const CsvTable& t, const std::vector<ColumnGroup>& groups) {
+  std::vector<std::vector<int>> idx;
+  std::vector<bool> used(t.header.size(), false);
+  std::string missing;
+  for (const ColumnGroup& g : groups) {
+    idx.emplace_back();
+    for (int k = 0; k < g.count; ++k) {
+      const std::string name = g.prefix + std::to_string(k);
+      const int c = t.column(name);
+      if (c < 0) missing += (missing.empty() ? "" : ",") + name;
+      else used[static_cast<size_t>(c)] = true;
+      idx.back().push_back(c);
+    }
+  }
+  std::string unexpected;
+  for (size_t c = 0; c < used.size(); ++c)
+    if (!used[c]) unexpected += (unexpected.empty() ? "" : ",") + t.header[c];
+  if (!missing.empty() || !unexpected.empty()) {
+    std::string expected;
+    for (const ColumnGroup& g : groups)
+      expected += (expected.empty() ? "" : ",") + g.prefix + "0.." + g.prefix + std::to_string(g.count - 1);
+    throw InputError("stdin:1: header has " + std::to_string(t.header.size()) + " columns, expected " +
+                     expected + (missing.empty() ? "" : "; missing " + missing) +
+                     (unexpected.empty() ? "" : "; unexpected " + unexpected));
+  }
+  return idx;
+}
+
+template <typename S>
+VecX<S> gather(const std::vector<double>& row, const std::vector<int>& cols) {
+  VecX<S> x(static_cast<Eigen::Index>(cols.size()));
+  for (size_t k = 0; k < cols.size(); ++k) x[static_cast<Eigen::Index>(k)] = S(row[static_cast<size_t>(cols[k])]);
+  return x;
+}
+
+void append_number(std::string& out, double x) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  out += buf;
+}
+
+template <typename Derived>
+void append_row(std::string& out, const Eigen::DenseBase<Derived>& values) {
+  for (Eigen::Index k = 0; k < values.size(); ++k) {
+    if (k) out += ',';
+    append_number(out, static_cast<double>(values(k)));
+  }
+  out += '\n';
+}
+
+std::string header_row(const std::string& prefix, int count) {
+  std::string h;
+  for (int k = 0; k < count; ++k) h += (k ? "," : "") + prefix + std::to_string(k);
+  return h + "\n";
+}
+
+// Runs `eval(row index, inputs…, output)` for every row and prints the result
+// only once every row has succeeded, so a failure never leaves partial output.
+// Errors from a row name its line on stdin.
+template <typename S, typename Eval>
+int evaluate_rows(const CsvTable& t, const std::vector<std::vector<int>>& cols,
+                  const std::string& header, Eval eval) {
+  std::string out = header;
+  for (size_t r = 0; r < t.rows.size(); ++r) {
+    std::vector<VecX<S>> in;
+    for (const std::vector<int>& c : cols) in.push_back(gather<S>(t.rows[r], c));
+    try {
+      append_row(out, eval(in));
+    } catch (const std::exception& e) {
+      throw InputError("stdin:" + std::to_string(t.line[r]) + ": " + e.what());
+    }
+  }
+  std::fwrite(out.data(), 1, out.size(), stdout);
+  return 0;
+}
+
+template <typename S>
+int run_fd(const Chain<double>& model_f64, FdMethod method) {
+  const Chain<S> model = model_f64.cast<S>();
+  Workspace<S> ws(model);
+  const CsvTable t = read_csv(std::cin, "stdin");
+  const auto cols = locate_columns(t, {{"q", model.nq()}, {"v", model.nv()}, {"tau", model.nv()}});
+  VecX<S> qdd(model.nv());
+  return evaluate_rows<S>(t, cols, header_row("qdd", model.nv()), [&](const std::vector<VecX<S>>& in) {
+    forward_dynamics<S>(method, model, ws, in[0], in[1], in[2], qdd);
+    return qdd;
+  });
+}
+
+template <typename S>
+int run_id(const Chain<double>& model_f64) {
+  const Chain<S> model = model_f64.cast<S>();
+  Workspace<S> ws(model);
+  const CsvTable t = read_csv(std::cin, "stdin");
+  const auto cols = locate_columns(t, {{"q", model.nq()}, {"v", model.nv()}, {"qdd", model.nv()}});
+  VecX<S> tau(model.nv());
+  return evaluate_rows<S>(t, cols, header_row("tau", model.nv()), [&](const std::vector<VecX<S>>& in) {
+    rnea(model, ws, in[0], in[1], in[2], tau);
+    return tau;
+  });
+}
+
+template <typename S>
+int run_mass(const Chain<double>& model_f64) {
+  const Chain<S> model = model_f64.cast<S>();
+  Workspace<S> ws(model);
+  const CsvTable t = read_csv(std::cin, "stdin");
+  const auto cols = locate_columns(t, {{"q", model.nq()}});
+  const int n = model.nv();
+  std::string header;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) header += (header.empty() ? "m" : ",m") + std::to_string(i) + "_" + std::to_string(j);
+  MatX<S> M(n, n);
+  using RowMajor = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  return evaluate_rows<S>(t, cols, header + "\n", [&](const std::vector<VecX<S>>& in) {
+    crba(model, ws, in[0], M);
+    return Eigen::Map<const VecX<S>>(RowMajor(M).data(), n * n).eval();
+  });
+}
+
+}  // namespace
+
+int cmd_fd(const Args& args) {
+  const FdMethod method = parse_fd_method(args.get("method", "aba"));
+  const Chain<double> model = load_model_option(args);
+  return use_float(args) ? run_fd<float>(model, method) : run_fd<double>(model, method);
+}
+
+int cmd_id(const Args& args) {
+  const std::string method = args.get("method", "rnea");
+  if (method != "rnea") throw UsageError("unknown inverse dynamics method '" + method + "' (expected rnea)");
+  const Chain<double> model = load_model_option(args);
+  return use_float(args) ? run_id<float>(model) : run_id<double>(model);
+}
+
+int cmd_mass(const Args& args) {
+  const std::string method = args.get("method", "crb");
+  if (method != "crb") throw UsageError("unknown mass matrix method '" + method + "' (expected crb)");
+  const Chain<double> model = load_model_option(args);
+  return use_float(args) ? run_mass<float>(model) : run_mass<double>(model);
+}
+
+}  // namespace soadyn::cli

@@ -1,0 +1,57 @@
+// soadyn: the command line of the soadyn dynamics engine.
+//
+//   soadyn info  --model FILE
+//   soadyn fd    --model FILE [--method M] [--precision f64|f32] [--gravity gx,gy,gz]
+//   soadyn id    --model FILE [--method rnea] …
+//   soadyn mass  --model FILE …
+//   soadyn bench fd --model FILE --batch B [--precision f64|f32] [--seconds S]
+//
+// fd, id and mass read CSV with a header on stdin and write CSV on stdout
+// (docs/cli.md). Errors print one line on stderr and exit nonzero: 2 for bad
+// usage, 1 for bad models or data.
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "apps/cli.hpp"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: soadyn <info|fd|id|mass|bench> --model FILE [options]\n"
+    "  info   nq, nv and the joints in chain order (base to tip)\n"
+    "  fd     forward dynamics: CSV q*,v*,tau* on stdin -> qdd* on stdout\n"
+    "  id     inverse dynamics: CSV q*,v*,qdd* on stdin -> tau* on stdout\n"
+    "  mass   mass matrix: CSV q* on stdin -> m<i>_<j> row-major on stdout\n"
+    "  bench  bench fd: time batched forward dynamics, print one JSON line\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace soadyn::cli;
+  if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
+    std::fputs(kUsage, argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string command = argv[1];
+  const std::vector<std::string> rest(argv + 2, argv + argc);
+  const std::set<std::string> valued = {"model", "method", "precision", "gravity", "impl",
+                                        "batch", "threads", "seconds", "tol", "seed"};
+  const std::set<std::string> flags = {"verbose", "explain"};
+  try {
+    const Args args(rest, valued, flags);
+    if (command == "info") return cmd_info(args);
+    if (command == "fd") return cmd_fd(args);
+    if (command == "id") return cmd_id(args);
+    if (command == "mass") return cmd_mass(args);
+    if (command == "bench") return cmd_bench(args);
+    throw UsageError("unknown command '" + command + "'");
+  } catch (const UsageError& e) {
+    std::cerr << "soadyn: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "soadyn: error: " << e.what() << "\n";
+    return 1;
+  }
+}

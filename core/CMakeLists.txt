@@ -1,0 +1,15 @@
+add_library(soadyn_core
+  aba.cpp
+  chain.cpp
+  cholesky_fd.cpp
+  crba.cpp
+  forward_dynamics.cpp
+  joint.cpp
+  kinematics.cpp
+  random_chain.cpp
+  rnea.cpp
+  workspace.cpp)
+add_library(soadyn::core ALIAS soadyn_core)
+target_include_directories(soadyn_core PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/soadyn>)
+target_link_libraries(soadyn_core PUBLIC Eigen3::Eigen PRIVATE soadyn_warnings)

@@ -1,0 +1,6 @@
+add_library(soadyn_io
+  csv.cpp
+  model_file.cpp
+  urdf.cpp)
+add_library(soadyn::io ALIAS soadyn_io)
+target_link_libraries(soadyn_io PUBLIC soadyn::core PRIVATE tinyxml2::tinyxml2 soadyn_warnings)
