@@ -1,0 +1,17 @@
+# Google Benchmark programs, one per bench/*_bench.cpp. Each gets a ctest
+# smoke run (label bench_smoke) so they never rot.
+find_package(benchmark REQUIRED)
+file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(src ${bench_sources})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE soadyn::core soadyn::io benchmark::benchmark soadyn_warnings)
+  target_compile_definitions(${name} PRIVATE SOADYN_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+  if(TARGET soadyn_simd)
+    target_link_libraries(${name} PRIVATE soadyn::simd)
+  endif()
+  if(SOADYN_BUILD_TESTS)
+    add_test(NAME ${name}_smoke COMMAND ${name} --benchmark_min_time=0.001 --benchmark_filter=.)
+    set_tests_properties(${name}_smoke PROPERTIES LABELS bench_smoke TIMEOUT 300)
+  endif()
+endforeach()

@@ -1,0 +1,36 @@
+# GoogleTest suites, one executable per source folder (tests/<folder>/*_test.cpp
+# are globbed, so adding a test is adding a file). ctest labels: unit, simd,
+# parallel, slow, bench_smoke, python.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(soadyn_test_support STATIC support/test_models.cpp)
+target_include_directories(soadyn_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(soadyn_test_support PUBLIC soadyn::core soadyn::io GTest::gtest PRIVATE soadyn_warnings)
+target_compile_definitions(soadyn_test_support PUBLIC
+  SOADYN_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+  SOADYN_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
+  SOADYN_CLI="$<TARGET_FILE:soadyn>")
+
+# soadyn_test_suite(<name> FOLDER <dir> LABEL <label> [LIBS <targets>…])
+function(soadyn_test_suite name)
+  cmake_parse_arguments(ARG "" "FOLDER;LABEL" "LIBS" ${ARGN})
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${ARG_FOLDER}/*_test.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${name} ${sources})
+  target_link_libraries(${name} PRIVATE soadyn_test_support GTest::gtest_main ${ARG_LIBS} soadyn_warnings)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 120)
+endfunction()
+
+soadyn_test_suite(soadyn_core_tests FOLDER core LABEL unit)
+soadyn_test_suite(soadyn_io_tests FOLDER io LABEL unit)
+soadyn_test_suite(soadyn_apps_tests FOLDER apps LABEL unit)
+soadyn_test_suite(soadyn_slow_tests FOLDER slow LABEL slow)
+if(TARGET soadyn_simd)
+  soadyn_test_suite(soadyn_simd_tests FOLDER simd LABEL simd LIBS soadyn::simd)
+endif()
+if(TARGET soadyn_apps_tests)
+  add_dependencies(soadyn_apps_tests soadyn)
+endif()
