@@ -30,6 +30,7 @@ target_compile_options(soadyn_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshad
 
 add_subdirectory(core)
 add_subdirectory(io)
+add_subdirectory(parallel)
 add_subdirectory(apps)
 
 if(SOADYN_BUILD_TESTS)
