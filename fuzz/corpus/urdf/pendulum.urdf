@@ -1,0 +1,2 @@
+<robot name="p"><link name="base"/><link name="arm"><inertial><origin xyz="0 0 -0.5" rpy="0 0 0"/><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.001"/></inertial></link>
+<joint name="j" type="continuous"><parent link="base"/><child link="arm"/><axis xyz="0 1 0"/></joint></robot>
