@@ -6,6 +6,7 @@ add_library(soadyn_core
   forward_dynamics.cpp
   joint.cpp
   kinematics.cpp
+  operators.cpp
   random_chain.cpp
   rnea.cpp
   workspace.cpp)
