@@ -3,7 +3,11 @@
 find_package(TBB CONFIG)
 find_package(OpenMP COMPONENTS CXX)
 
-add_library(soadyn_parallel for_each_block.cpp)
+add_library(soadyn_parallel
+  for_each_block.cpp
+  make_block_dynamics.cpp
+  reference_dynamics.cpp
+  rollout.cpp)
 add_library(soadyn::parallel ALIAS soadyn_parallel)
 target_link_libraries(soadyn_parallel PUBLIC soadyn::core PRIVATE soadyn_warnings)
 if(TBB_FOUND)

@@ -1,0 +1,150 @@
+// Time stepping of one block of states (parallel/batch_tiles.hpp layout):
+// semi-implicit Euler, explicit Euler and RK4 (parallel/rollout.hpp says
+// which equations), joint damping as the force −d ⊙ v, configuration updates
+// with ⊕ (core/joint.hpp: exponential maps and renormalised quaternions).
+// Holds one scratch set per thread, sized once; stepping allocates nothing.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include "core/chain.hpp"
+#include "parallel/batch_tiles.hpp"
+#include "parallel/block_dynamics.hpp"
+#include "parallel/rollout.hpp"
+
+namespace soadyn {
+
+template <typename S>
+class BlockStepper {
+ public:
+  BlockStepper(const Chain<S>& model, std::size_t block_size, int threads)
+      : model_(model), bs_(block_size), nq_(model.nq() * block_size), nv_(model.nv() * block_size) {
+    for (int t = 0; t < threads; ++t) scratch_.emplace_back(nq_, nv_);
+  }
+
+  void step(Integrator integrator, BlockDynamics<S>& dyn, BlockView<S> x, S dt, int thread) {
+    Scratch& s = scratch_[static_cast<std::size_t>(thread)];
+    copy(x.q, s.q_prev, nq_);
+    copy(x.v, s.v_prev, nv_);
+    switch (integrator) {
+      case Integrator::kSemiImplicitEuler:
+        // v ← v + dt β̇(q, v);  q ← q ⊕ dt v
+        accelerations(dyn, x.q, x.v, x.tau, s, s.a, thread);
+        axpy(dt, s.a.data(), x.v, nv_);
+        integrate(s.q_prev.data(), x.v, dt, x.q);
+        break;
+      case Integrator::kExplicitEuler:
+        // q ← q ⊕ dt v;  v ← v + dt β̇(q, v)   (both from the old state)
+        accelerations(dyn, x.q, x.v, x.tau, s, s.a, thread);
+        integrate(s.q_prev.data(), s.v_prev.data(), dt, x.q);
+        axpy(dt, s.a.data(), x.v, nv_);
+        break;
+      case Integrator::kRk4: rk4(dyn, x, dt, s, thread); break;
+    }
+  }
+
+  // A non-finite or diverged state in slot s of the block.
+  Failure check(const BlockView<S>& x, std::size_t s, S limit) const {
+    S worst = S(0);
+    for (std::size_t j = 0; j < nq_ / bs_; ++j) worst = std::max(worst, std::abs(x.q[j * bs_ + s]));
+    for (std::size_t j = 0; j < nv_ / bs_; ++j) worst = std::max(worst, std::abs(x.v[j * bs_ + s]));
+    bool finite = true;
+    for (std::size_t j = 0; j < nq_ / bs_; ++j) finite = finite && std::isfinite(x.q[j * bs_ + s]);
+    for (std::size_t j = 0; j < nv_ / bs_; ++j) finite = finite && std::isfinite(x.v[j * bs_ + s]);
+    if (!finite) return Failure::kNonFinite;
+    return worst > limit ? Failure::kDiverged : Failure::kNone;
+  }
+
+  bool outside_limits(const BlockView<S>& x, std::size_t s) const {
+    for (int j = 0; j < model_.nq(); ++j) {
+      const S qj = x.q[static_cast<std::size_t>(j) * bs_ + s];
+      if (qj < model_.q_lower()[j] || qj > model_.q_upper()[j]) return true;
+    }
+    return false;
+  }
+
+  // Puts slot s back to its state before the last step (frozen trajectories,
+  // padding); `thread` is the one that just stepped this block.
+  void restore(BlockView<S> x, std::size_t s, int thread) const {
+    const Scratch& sc = scratch_[static_cast<std::size_t>(thread)];
+    for (std::size_t j = 0; j < nq_ / bs_; ++j) x.q[j * bs_ + s] = sc.q_prev[j * bs_ + s];
+    for (std::size_t j = 0; j < nv_ / bs_; ++j) x.v[j * bs_ + s] = sc.v_prev[j * bs_ + s];
+  }
+
+ private:
+  struct Scratch {
+    Scratch(std::size_t nq, std::size_t nv)
+        : q_prev(nq), v_prev(nv), q_stage(nq), v_stage(nv), tau_eff(nv), a(nv), v_sum(nv), a_sum(nv) {}
+    std::vector<S> q_prev, v_prev, q_stage, v_stage, tau_eff, a, v_sum, a_sum;
+  };
+
+  static void copy(const S* from, std::vector<S>& to, std::size_t n) { std::copy(from, from + n, to.begin()); }
+  static void axpy(S alpha, const S* x, S* y, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) y[i] += alpha * x[i];
+  }
+
+  // β̇(q, v) with the damping force: T − d ⊙ v.
+  void accelerations(BlockDynamics<S>& dyn, const S* q, const S* v, const S* tau, Scratch& s,
+                     std::vector<S>& out, int thread) {
+    for (int j = 0; j < model_.nv(); ++j) {
+      const S d = model_.damping()[j];
+      const std::size_t row = static_cast<std::size_t>(j) * bs_;
+      for (std::size_t i = 0; i < bs_; ++i) s.tau_eff[row + i] = tau[row + i] - d * v[row + i];
+    }
+    dyn.forward(q, v, s.tau_eff.data(), out.data(), bs_, static_cast<std::ptrdiff_t>(bs_), thread);
+  }
+
+  // q_out ← q ⊕ dt·v, joint by joint: 1-DOF joints as a vector update over
+  // the block, the others state by state through core::integrate_configuration.
+  void integrate(const S* q, const S* v, S dt, S* q_out) const {
+    for (const Link<S>& l : model_.links()) {
+      const Joint<S>& j = l.joint;
+      if (j.nq == 1 && j.nv == 1) {
+        const std::size_t rq = static_cast<std::size_t>(j.iq) * bs_;
+        const std::size_t rv = static_cast<std::size_t>(j.iv) * bs_;
+        for (std::size_t i = 0; i < bs_; ++i) q_out[rq + i] = q[rq + i] + dt * v[rv + i];
+        continue;
+      }
+      S qi[7], vi[6], qo[7];
+      for (std::size_t i = 0; i < bs_; ++i) {
+        for (int k = 0; k < j.nq; ++k) qi[k] = q[static_cast<std::size_t>(j.iq + k) * bs_ + i];
+        for (int k = 0; k < j.nv; ++k) vi[k] = v[static_cast<std::size_t>(j.iv + k) * bs_ + i];
+        integrate_configuration(j, qi, vi, dt, qo);
+        for (int k = 0; k < j.nq; ++k) q_out[static_cast<std::size_t>(j.iq + k) * bs_ + i] = qo[k];
+      }
+    }
+  }
+
+  // Classical RK4 on (q, v) with configuration stages q ⊕ c·dt·v_stage.
+  void rk4(BlockDynamics<S>& dyn, BlockView<S> x, S dt, Scratch& s, int thread) {
+    const S half = dt / S(2);
+    // Stage 1 at (q, v).
+    accelerations(dyn, x.q, x.v, x.tau, s, s.a, thread);
+    std::copy(s.v_prev.begin(), s.v_prev.end(), s.v_sum.begin());
+    std::copy(s.a.begin(), s.a.end(), s.a_sum.begin());
+    // Stages 2, 3 at the half step, 4 at the full step, each from the previous stage's slopes.
+    const S c[3] = {half, half, dt};
+    const S w[3] = {S(2), S(2), S(1)};
+    for (int k = 0; k < 3; ++k) {
+      // v_stage = v + c·a_prev_stage, q_stage = q ⊕ c·v_prev_stage (v_prev_stage = previous v_stage)
+      const std::vector<S>& v_slope = k == 0 ? s.v_prev : s.v_stage;
+      integrate(s.q_prev.data(), v_slope.data(), c[k], s.q_stage.data());
+      for (std::size_t i = 0; i < nv_; ++i) s.v_stage[i] = s.v_prev[i] + c[k] * s.a[i];
+      accelerations(dyn, s.q_stage.data(), s.v_stage.data(), x.tau, s, s.a, thread);
+      axpy(w[k], s.v_stage.data(), s.v_sum.data(), nv_);
+      axpy(w[k], s.a.data(), s.a_sum.data(), nv_);
+    }
+    // q ← q ⊕ dt/6 Σ w v_k;  v ← v + dt/6 Σ w a_k
+    integrate(s.q_prev.data(), s.v_sum.data(), dt / S(6), x.q);
+    for (std::size_t i = 0; i < nv_; ++i) x.v[i] = s.v_prev[i] + dt / S(6) * s.a_sum[i];
+  }
+
+  const Chain<S>& model_;
+  std::size_t bs_, nq_, nv_;
+  std::vector<Scratch> scratch_;
+};
+
+}  // namespace soadyn

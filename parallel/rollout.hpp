@@ -1,0 +1,100 @@
+// Batch rollouts: B trajectories of one chain integrated for T steps, spread
+// over threads, with per-trajectory failure flags.
+//
+// Per step and per trajectory: the control gives τ, the model's viscous joint
+// damping adds −d ⊙ v, forward dynamics gives β̇ (armature is part of the
+// joint inertia), and the integrator advances (q, v):
+//   semi-implicit Euler  v ← v + dt β̇(q, v);   q ← q ⊕ dt v      (symplectic)
+//   explicit Euler       q ← q ⊕ dt v;          v ← v + dt β̇(q, v)  (for comparison)
+//   RK4                  the classical four stages, configuration stages taken
+//                        with ⊕ (exponential maps for quaternion joints).
+// Joint limits are not enforced: each trajectory counts the steps at which any
+// coordinate is outside the model's [lower, upper] (limit_violations).
+// A trajectory that becomes non-finite, or whose |v|∞ or |q|∞ exceeds
+// divergence_limit, is flagged with the step it happened and frozen at its
+// last good state; the others go on.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string_view>
+#include <vector>
+
+#include "core/chain.hpp"
+#include "parallel/for_each_block.hpp"
+
+namespace soadyn {
+
+enum class Integrator { kSemiImplicitEuler, kRk4, kExplicitEuler };
+std::string_view integrator_name(Integrator integrator);
+// "semi-implicit" | "rk4" | "euler"; throws InputError otherwise.
+Integrator parse_integrator(std::string_view name);
+
+enum class Precision { kF64, kF32 };
+
+// The whole batch at one step, batch-first (B, n) row-major, for callbacks.
+struct BatchView {
+  int step;     // steps already taken
+  double time;  // step · dt
+  int batch, nq, nv;
+  const double* q;  // B × nq
+  const double* v;  // B × nv
+  double* tau;      // B × nv, to be filled by the callback
+};
+using ControlCallback = std::function<void(const BatchView&)>;
+
+// τ = kp ⊙ (q_ref − q) − kd ⊙ v (+ the gravity torque g(q) from batched
+// Newton–Euler when gravity_compensation). Needs nq = nv (1-DOF joints).
+struct PdController {
+  std::vector<double> q_ref;  // nq (shared) or B × nq
+  std::vector<double> kp, kd;  // nv each
+  bool gravity_compensation = true;
+};
+
+// Exactly one kind of control: none (τ = 0), open-loop torques, PD, or a callback.
+struct Controls {
+  const double* open_loop = nullptr;  // B × T × nv, batch-first
+  const PdController* pd = nullptr;
+  ControlCallback callback;
+};
+
+struct RolloutOptions {
+  double dt = 1e-3;
+  int steps = 1000;
+  Integrator integrator = Integrator::kSemiImplicitEuler;
+  Precision precision = Precision::kF64;
+  ParallelOptions parallel;
+  // Record the state after every k-th step; 0 records only the final state.
+  int record_every = 1;
+  // Frames (indices into model.frames()) whose world poses are recorded.
+  std::vector<int> record_frames;
+  double divergence_limit = 1e6;
+  // Use the batched SIMD kernels when built (else the scalar reference).
+  bool use_simd = true;
+};
+
+enum class Failure : std::uint8_t { kNone = 0, kNonFinite = 1, kDiverged = 2 };
+
+struct RolloutResult {
+  int batch = 0, nq = 0, nv = 0, records = 0;
+  std::vector<int> recorded_steps;  // the step count after which each record was taken
+  std::vector<double> q;            // B × records × nq
+  std::vector<double> v;            // B × records × nv
+  // B × records × frames × 7: position, then quaternion (w, x, y, z), in the base frame.
+  std::vector<double> frame_poses;
+  std::vector<Failure> failure;        // B
+  std::vector<int> failed_step;        // B, −1 when the trajectory never failed
+  std::vector<int> limit_violations;   // B
+  double seconds = 0;                  // wall time of the stepping loop
+  const char* engine = "";             // "reference" or the SIMD ISA
+
+  int failures() const;
+  double states_steps_per_second(int steps) const { return batch * double(steps) / seconds; }
+};
+
+// q0: B × nq, v0: B × nv (batch-first). Throws InputError for bad shapes,
+// non-finite initial states, dt ≤ 0, steps < 1 or B < 1.
+RolloutResult rollout(const Chain<double>& model, int batch, const double* q0, const double* v0,
+                      const Controls& controls, const RolloutOptions& options);
+
+}  // namespace soadyn
