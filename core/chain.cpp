@@ -69,9 +69,17 @@ template <typename T>
 Chain<T> Chain<S>::cast() const {
   Chain<T> c;
   c.name_ = name_;
-  for (const Link<S>& l : links_)
-    c.links_.push_back({l.name, l.joint_name, l.joint.template cast<T>(), l.X_tree.template cast<T>(),
-                        l.inertia.template cast<T>(), l.M.template cast<T>()});
+  // The unit axes are renormalised and M(k) is recomputed from the cast
+  // inertia rather than cast itself, so a long double model carries no
+  // double-precision rounding of build()'s normalisation or of Eq. 10.
+  for (const Link<S>& l : links_) {
+    Joint<T> joint = l.joint.template cast<T>();
+    joint.axis.normalize();
+    joint.axis2.normalize();
+    const RigidInertia<T> inertia = l.inertia.template cast<T>();
+    c.links_.push_back({l.name, l.joint_name, joint, l.X_tree.template cast<T>(), inertia,
+                        inertia.spatial_matrix()});
+  }
   for (const Frame<S>& f : frames_) c.frames_.push_back({f.name, f.link, f.X.template cast<T>()});
   c.gravity_ = gravity_.template cast<T>();
   c.nq_ = nq_;
