@@ -13,6 +13,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <string>
 
 #include <Eigen/Core>
 #include <gtest/gtest.h>
@@ -61,6 +62,12 @@ template <typename A, typename B>
       << "): actual " << static_cast<double>(a(r, c)) << ", expected "
       << static_cast<double>(b(r, c));
   return ::testing::AssertionFailure() << msg.str();
+}
+
+// Whether `text` contains `part` (for error messages).
+inline ::testing::AssertionResult contains(const std::string& text, const std::string& part) {
+  if (text.find(part) != std::string::npos) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "'" << text << "' does not contain '" << part << "'";
 }
 
 }  // namespace soadyn::test
