@@ -48,5 +48,6 @@ int cmd_fd(const Args& args);
 int cmd_id(const Args& args);
 int cmd_mass(const Args& args);
 int cmd_bench(const Args& args);
+int cmd_rollout(const Args& args);
 
 }  // namespace soadyn::cli

@@ -5,6 +5,7 @@
 //   soadyn id    --model FILE [--method rnea] …
 //   soadyn mass  --model FILE …
 //   soadyn bench fd --model FILE --batch B [--precision f64|f32] [--seconds S]
+//   soadyn rollout --model FILE --batch B --steps T --dt DT [--integrator I] [--controls F] [--out F] …
 //
 // fd, id and mass read CSV with a header on stdin and write CSV on stdout
 // (docs/cli.md). Errors print one line on stderr and exit nonzero: 2 for bad
@@ -19,12 +20,14 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: soadyn <info|fd|id|mass|bench> --model FILE [options]\n"
+    "usage: soadyn <info|fd|id|mass|bench|rollout> --model FILE [options]\n"
     "  info   nq, nv and the joints in chain order (base to tip)\n"
     "  fd     forward dynamics: CSV q*,v*,tau* on stdin -> qdd* on stdout\n"
     "  id     inverse dynamics: CSV q*,v*,qdd* on stdin -> tau* on stdout\n"
     "  mass   mass matrix: CSV q* on stdin -> m<i>_<j> row-major on stdout\n"
-    "  bench  bench fd: time batched forward dynamics, print one JSON line\n";
+    "  bench  bench fd: time batched forward dynamics, print one JSON line\n"
+    "  rollout  batch rollout: --batch B --steps T --dt DT [--integrator semi-implicit|rk4|euler]\n"
+    "           [--precision f64|f32] [--threads K] [--controls F.npy|csv] [--record-every k --out F.npy|csv]\n";
 
 }  // namespace
 
@@ -37,7 +40,8 @@ int main(int argc, char** argv) {
   const std::string command = argv[1];
   const std::vector<std::string> rest(argv + 2, argv + argc);
   const std::set<std::string> valued = {"model", "method", "precision", "gravity", "impl",
-                                        "batch", "threads", "seconds", "tol", "seed"};
+                                        "batch", "threads", "seconds", "tol", "seed", "steps", "dt",
+                                        "integrator", "controls", "record-every", "out", "backend"};
   const std::set<std::string> flags = {"verbose", "explain"};
   try {
     const Args args(rest, valued, flags);
@@ -46,6 +50,7 @@ int main(int argc, char** argv) {
     if (command == "id") return cmd_id(args);
     if (command == "mass") return cmd_mass(args);
     if (command == "bench") return cmd_bench(args);
+    if (command == "rollout") return cmd_rollout(args);
     throw UsageError("unknown command '" + command + "'");
   } catch (const UsageError& e) {
     std::cerr << "soadyn: error: " << e.what() << "\n";

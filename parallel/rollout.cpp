@@ -137,6 +137,9 @@ class Rollout {
                        [&](std::size_t block, int thread) { record_block(block, thread, next_record, r); });
         ++next_record;
       }
+      if (o_.progress) o_.progress(step + 1);
+      if (o_.cancel && o_.cancel->load(std::memory_order_relaxed) && step + 1 < o_.steps)
+        throw RolloutCancelled(step + 1);
     }
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return r;

@@ -15,8 +15,11 @@
 // last good state; the others go on.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
+#include <stdexcept>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -71,6 +74,17 @@ struct RolloutOptions {
   double divergence_limit = 1e6;
   // Use the batched SIMD kernels when built (else the scalar reference).
   bool use_simd = true;
+  // Called on the calling thread after each step with the steps done so far.
+  std::function<void(int)> progress;
+  // When set and it becomes true, the rollout stops between steps and throws
+  // RolloutCancelled.
+  const std::atomic<bool>* cancel = nullptr;
+};
+
+class RolloutCancelled : public std::runtime_error {
+ public:
+  explicit RolloutCancelled(int steps_done)
+      : std::runtime_error("rollout cancelled after " + std::to_string(steps_done) + " steps") {}
 };
 
 enum class Failure : std::uint8_t { kNone = 0, kNonFinite = 1, kDiverged = 2 };
