@@ -1,0 +1,137 @@
+// Single-state timings of the scalar reference algorithms in core/: Newton–Euler
+// inverse dynamics (rnea), the CRB mass matrix (crba), articulated-body forward
+// dynamics (aba) and CRB + Cholesky forward dynamics (cholesky_fd), on the
+// bundled Panda and UR5 and on random revolute chains of n = 7, 64, 512 links.
+//
+// Names: BM_<Algo>_Reference/<model> and BM_<Algo>_Reference/random/n:<n>.
+// Items processed = states (one state per iteration). The model, workspace,
+// state and outputs are set up outside the timed loop.
+#include <map>
+#include <memory>
+#include <string>
+
+#include <benchmark/benchmark.h>
+
+#include "core/aba.hpp"
+#include "core/cholesky_fd.hpp"
+#include "core/crba.hpp"
+#include "core/random_chain.hpp"
+#include "core/rnea.hpp"
+#include "io/model_file.hpp"
+
+namespace soadyn {
+namespace {
+
+// Everything one benchmark needs, built once per model.
+struct Fixture {
+  explicit Fixture(Chain<double> m)
+      : model(std::move(m)),
+        ws(model),
+        s(random_state(model, 1)),
+        tau(model.nv()),
+        qdd(model.nv()),
+        mass_matrix(model.nv(), model.nv()) {}
+  Chain<double> model;
+  Workspace<double> ws;
+  RandomState s;
+  VecX<double> tau, qdd;
+  MatX<double> mass_matrix;
+};
+
+Fixture& fixture(const std::string& key) {
+  static std::map<std::string, std::unique_ptr<Fixture>> cache;
+  auto& f = cache[key];
+  if (!f) {
+    if (key.rfind("random", 0) == 0) {
+      RandomChainOptions o;
+      o.n_links = std::stoi(key.substr(6));
+      f = std::make_unique<Fixture>(random_chain(o));
+    } else {
+      f = std::make_unique<Fixture>(load_model(std::string(SOADYN_MODELS_DIR) + "/" + key + ".urdf"));
+    }
+  }
+  return *f;
+}
+
+void BM_Rnea_Reference(benchmark::State& state, Fixture& f) {
+  for (auto _ : state) {
+    rnea(f.model, f.ws, f.s.q, f.s.v, f.s.u, f.tau);
+    benchmark::DoNotOptimize(f.tau.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+void BM_Crba_Reference(benchmark::State& state, Fixture& f) {
+  for (auto _ : state) {
+    crba(f.model, f.ws, f.s.q, f.mass_matrix);
+    benchmark::DoNotOptimize(f.mass_matrix.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+void BM_Aba_Reference(benchmark::State& state, Fixture& f) {
+  for (auto _ : state) {
+    aba(f.model, f.ws, f.s.q, f.s.v, f.s.u, f.qdd);
+    benchmark::DoNotOptimize(f.qdd.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+void BM_CholeskyFd_Reference(benchmark::State& state, Fixture& f) {
+  for (auto _ : state) {
+    cholesky_fd(f.model, f.ws, f.s.q, f.s.v, f.s.u, f.qdd);
+    benchmark::DoNotOptimize(f.qdd.data());
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+using BenchFn = void (*)(benchmark::State&, Fixture&);
+
+void register_all() {
+  const std::pair<const char*, BenchFn> algorithms[] = {
+      {"BM_Rnea_Reference", BM_Rnea_Reference},
+      {"BM_Crba_Reference", BM_Crba_Reference},
+      {"BM_Aba_Reference", BM_Aba_Reference},
+      {"BM_CholeskyFd_Reference", BM_CholeskyFd_Reference},
+  };
+  for (const auto& [name, fn] : algorithms) {
+    for (const char* arm : {"panda", "ur5"}) {
+      Fixture& f = fixture(arm);
+      benchmark::RegisterBenchmark((std::string(name) + "/" + arm).c_str(),
+                                   [fn, &f](benchmark::State& st) { fn(st, f); });
+    }
+    for (int n : {7, 64, 512}) {
+      Fixture& f = fixture("random" + std::to_string(n));
+      benchmark::RegisterBenchmark((std::string(name) + "/random/n:" + std::to_string(n)).c_str(),
+                                   [fn, &f](benchmark::State& st) { fn(st, f); });
+    }
+  }
+}
+
+}  // namespace
+}  // namespace soadyn
+
+int main(int argc, char** argv) {
+#ifdef NDEBUG
+  benchmark::AddCustomContext("build_type", "release (NDEBUG)");
+#else
+  benchmark::AddCustomContext("build_type", "debug (assertions on)");
+#endif
+#ifdef __OPTIMIZE__
+  benchmark::AddCustomContext("optimized", "yes");
+#else
+  benchmark::AddCustomContext("optimized", "no");
+#endif
+  benchmark::AddCustomContext("compiler", __VERSION__);
+  benchmark::AddCustomContext("impl", "core/ scalar reference, double, one state per call");
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  soadyn::register_all();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
