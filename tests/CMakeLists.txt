@@ -35,3 +35,10 @@ soadyn_test_suite(soadyn_parallel_tests FOLDER parallel LABEL parallel LIBS soad
 if(TARGET soadyn_apps_tests)
   add_dependencies(soadyn_apps_tests soadyn)
 endif()
+
+if(SOADYN_PYTHON_DIR)
+  add_test(NAME python_bindings
+           COMMAND ${SOADYN_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_bindings PROPERTIES LABELS python
+    ENVIRONMENT "PYTHONPATH=${SOADYN_PYTHON_DIR};SOADYN_MODELS_DIR=${PROJECT_SOURCE_DIR}/models")
+endif()

@@ -1,0 +1,20 @@
+# The Python module soadyn (pybind11 + numpy from Debian). Built into
+# <build>/python/soadyn so that PYTHONPATH=<build>/python imports it from the
+# build tree; installed into the interpreter's site-packages path.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)  # Debian's, which has numpy
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(Python COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG)
+if(NOT pybind11_FOUND OR NOT Python_FOUND)
+  message(STATUS "soadyn: Python bindings skipped (pybind11 or Python development files missing)")
+  return()
+endif()
+
+pybind11_add_module(_soadyn MODULE NO_EXTRAS soadyn_module.cpp)
+target_link_libraries(_soadyn PRIVATE soadyn::core soadyn::io soadyn::parallel)
+set_target_properties(_soadyn PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/soadyn)
+configure_file(soadyn/__init__.py ${CMAKE_BINARY_DIR}/python/soadyn/__init__.py COPYONLY)
+set(SOADYN_PYTHON_DIR ${CMAKE_BINARY_DIR}/python PARENT_SCOPE)
+set(SOADYN_PYTHON_EXECUTABLE ${Python_EXECUTABLE} PARENT_SCOPE)
