@@ -6,11 +6,11 @@ find_package(OpenMP COMPONENTS CXX)
 add_library(soadyn_parallel
   batch_eval.cpp
   for_each_block.cpp
-  make_block_dynamics.cpp
   reference_dynamics.cpp
-  rollout.cpp)
+  rollout.cpp
+  simd_dynamics.cpp)
 add_library(soadyn::parallel ALIAS soadyn_parallel)
-target_link_libraries(soadyn_parallel PUBLIC soadyn::core PRIVATE soadyn_warnings)
+target_link_libraries(soadyn_parallel PUBLIC soadyn::core PRIVATE soadyn::simd soadyn_warnings)
 if(TBB_FOUND)
   target_link_libraries(soadyn_parallel PRIVATE TBB::tbb)
   target_compile_definitions(soadyn_parallel PRIVATE SOADYN_HAVE_TBB=1)

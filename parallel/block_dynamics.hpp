@@ -28,10 +28,10 @@ class BlockDynamics {
   virtual const char* name() const = 0;
 };
 
-// The batched SIMD kernels when `use_simd` and soadyn was built with them,
-// else the scalar reference; sized for `threads` concurrent callers.
+// The batched SIMD kernels (at the active ISA) when `use_simd`, else the
+// scalar reference; sized for `threads` concurrent callers.
 template <typename S>
-std::unique_ptr<BlockDynamics<S>> make_block_dynamics(const Chain<S>& model, int threads, bool use_simd);
+std::unique_ptr<BlockDynamics<S>> make_block_dynamics(const Chain<double>& model, int threads, bool use_simd);
 
 // The scalar reference path, one Workspace per thread.
 template <typename S>

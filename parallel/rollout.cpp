@@ -96,7 +96,7 @@ class Rollout {
         controls_(controls),
         o_(o),
         tiles_(model.nq(), model.nv(), batch),
-        dynamics_(make_block_dynamics<S>(model_, o.parallel.threads, o.use_simd)),
+        dynamics_(make_block_dynamics<S>(model, o.parallel.threads, o.use_simd)),
         stepper_(model_, tiles_.block_size(), o.parallel.threads) {
     for (int t = 0; t < o.parallel.threads; ++t) fk_.emplace_back(model_);
   }

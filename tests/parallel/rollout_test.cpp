@@ -275,6 +275,30 @@ TEST(Rollout, Float32FollowsFloat64OnAShortHorizon) {
   for (size_t i = 0; i < r64.q.size(); ++i) EXPECT_NEAR(r32.q[i], r64.q[i], 1e-3);
 }
 
+TEST(Rollout, SimdAndReferencePathsAgreeStepByStep) {
+  const Chain<double> m = panda();
+  const int B = 37;
+  const Batch b = random_batch(m, B, 41, 1.0);
+  for (Integrator integ : {Integrator::kSemiImplicitEuler, Integrator::kRk4}) {
+    SCOPED_TRACE(std::string(integrator_name(integ)));
+    RolloutOptions o;
+    o.steps = 50;
+    o.integrator = integ;
+    o.use_simd = false;
+    const RolloutResult ref = rollout(m, B, b.q.data(), b.v.data(), Controls{}, o);
+    o.use_simd = true;
+    const RolloutResult fast = rollout(m, B, b.q.data(), b.v.data(), Controls{}, o);
+    EXPECT_STRNE(fast.engine, "reference");
+    // The kernels differ from the reference only by rounding (other frames,
+    // FMA): ~1e-15 per step, grown by 50 steps of a chaotic arm — 1e-11 is
+    // three orders of magnitude of margin.
+    for (size_t i = 0; i < ref.q.size(); ++i) {
+      ASSERT_NEAR(fast.q[i], ref.q[i], 1e-11 * (1 + std::abs(ref.q[i]))) << "entry " << i;
+      ASSERT_NEAR(fast.v[i], ref.v[i], 1e-11 * (1 + std::abs(ref.v[i]))) << "entry " << i;
+    }
+  }
+}
+
 TEST(Rollout, BadArgumentsGetClearErrors) {
   const Chain<double> m = panda();
   const Batch b = random_batch(m, 2, 1, 1.0);
