@@ -68,16 +68,20 @@ Mat3<S> quaternion_rotation(const S* wxyz) {
   return Eigen::Quaternion<S>(wxyz[0], wxyz[1], wxyz[2], wxyz[3]).normalized().toRotationMatrix();
 }
 
-// exp of the rotation vector r as a unit quaternion.
+// sin(x)/x, also at x = 0 (below 1e-5 the series' remainder x⁴/120 < 1e-22).
+template <typename S>
+S sinc(S x) {
+  using std::abs;
+  using std::sin;
+  return abs(x) < S(1e-5) ? S(1) - x * x / S(6) : sin(x) / x;
+}
+
+// exp of the rotation vector r as a unit quaternion: (cos(θ/2), sin(θ/2)/θ · r).
 template <typename S>
 Eigen::Quaternion<S> quaternion_exp(const Vec3<S>& r) {
   using std::cos;
-  using std::sin;
-  using std::sqrt;
-  const S angle = r.norm();
-  const S half = angle / S(2);
-  // sin(θ/2)/θ, with its Taylor series near θ = 0.
-  const S k = angle < S(1e-6) ? S(0.5) - angle * angle / S(48) : sin(half) / angle;
+  const S half = r.norm() / S(2);
+  const S k = sinc(half) / S(2);
   return Eigen::Quaternion<S>(cos(half), k * r.x(), k * r.y(), k * r.z());
 }
 
@@ -92,15 +96,23 @@ void integrate_quaternion(const S* q, const Vec3<S>& w_dt, S* out) {
   out[3] = r.z();
 }
 
-// Left Jacobian of SO(3): the body-frame displacement of exp over a constant twist.
+// Left Jacobian of SO(3): the body-frame displacement of exp over a constant twist,
+//   J(r) = I + (1 − cos θ)/θ² r̃ + (θ − sin θ)/θ³ r̃².
+// NOTE: 1 − cos θ is evaluated as 2 sin²(θ/2), and (θ − sin θ)/θ³ by its series
+// below θ = 0.05 (remainder θ⁸/39916800, times |r̃²| = θ², < 1e-21): the direct
+// forms cancel catastrophically for the small rotations of one time step.
 template <typename S>
 Mat3<S> so3_left_jacobian(const Vec3<S>& r) {
-  using std::cos;
   using std::sin;
   const S t = r.norm();
   const Mat3<S> K = skew(r);
-  if (t < S(1e-5)) return Mat3<S>::Identity() + K / S(2) + K * K / S(6);
-  return Mat3<S>::Identity() + (S(1) - cos(t)) / (t * t) * K + (t - sin(t)) / (t * t * t) * K * K;
+  const S s = sinc(t / S(2));
+  const S c1 = s * s / S(2);
+  const S t2 = t * t;
+  const S c2 = t < S(0.05)
+                   ? S(1) / S(6) - t2 * (S(1) / S(120) - t2 * (S(1) / S(5040) - t2 / S(362880)))
+                   : (t - sin(t)) / (t2 * t);
+  return Mat3<S>::Identity() + c1 * K + c2 * K * K;
 }
 
 }  // namespace
@@ -184,9 +196,10 @@ void integrate_configuration(const Joint<S>& j, const S* q, const S* v, S dt, S*
       break;
     case JointType::kPlanar: {
       // SE(2) exponential of the body twist (ω_z, v_x, v_y)·dt.
+      // sin(t)/t and (1 − cos t)/t = sin(t/2) · sinc(t/2), free of cancellation.
       const S t = v[0] * dt;
-      const S sx = std::abs(t) < S(1e-6) ? S(1) - t * t / S(6) : sin(t) / t;
-      const S cx = std::abs(t) < S(1e-6) ? t / S(2) : (S(1) - cos(t)) / t;
+      const S sx = sinc(t);
+      const S cx = sin(t / S(2)) * sinc(t / S(2));
       const S bx = (sx * v[1] - cx * v[2]) * dt;  // displacement in the body frame
       const S by = (cx * v[1] + sx * v[2]) * dt;
       const S c0 = cos(q[2]);
