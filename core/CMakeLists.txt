@@ -1,11 +1,17 @@
 add_library(soadyn_core
   aba.cpp
+  armstrong.cpp
+  cg_fd.cpp
   chain.cpp
   cholesky_fd.cpp
+  crb_inverse_dynamics.cpp
   crba.cpp
   forward_dynamics.cpp
+  innovations.cpp
   joint.cpp
   kinematics.cpp
+  mass_matrix.cpp
+  minv.cpp
   operators.cpp
   random_chain.cpp
   rnea.cpp

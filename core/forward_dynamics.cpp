@@ -3,19 +3,49 @@
 #include "core/aba.hpp"
 #include "core/cholesky_fd.hpp"
 #include "core/error.hpp"
+#include "core/innovations.hpp"
+#include "core/kinematics.hpp"
+#include "core/mass_matrix.hpp"
+#include "core/minv.hpp"
+#include "core/rnea.hpp"
 
 namespace soadyn {
+
+namespace {
+
+// Eq. 22 with the mass matrix from `route`: 𝔐 β̇ = T − 𝔆, dense Cholesky.
+template <typename S>
+void mass_matrix_route_fd(MassMatrixMethod route, const Chain<S>& model, Workspace<S>& ws,
+                          const VecIn<S>& q, const VecIn<S>& v, const VecIn<S>& tau,
+                          VecOut<S> qdd) {
+  check_vector<S>(tau, model.nv(), "tau");
+  check_size(qdd.size(), model.nv(), "qdd");
+  bias_force(model, ws, q, v, ws.bias);
+  ws.bias = tau - ws.bias;
+  compute_mass_matrix(route, model, ws, q, ws.mass_matrix);
+  solve_mass_matrix(ws, ws.bias, qdd);
+}
+
+}  // namespace
 
 std::string_view fd_method_name(FdMethod method) {
   switch (method) {
     case FdMethod::kAba: return "aba";
     case FdMethod::kCholesky: return "cholesky";
+    case FdMethod::kCholeskyDirect: return "cholesky-direct";
+    case FdMethod::kCholeskySymmetric: return "cholesky-symmetric";
+    case FdMethod::kCg: return "cg";
+    case FdMethod::kPcg: return "pcg";
+    case FdMethod::kInnovations: return "innovations";
+    case FdMethod::kMinv: return "minv";
   }
   return "?";
 }
 
 const std::vector<FdMethod>& all_fd_methods() {
-  static const std::vector<FdMethod> methods = {FdMethod::kAba, FdMethod::kCholesky};
+  static const std::vector<FdMethod> methods = {
+      FdMethod::kAba, FdMethod::kCholesky, FdMethod::kCholeskyDirect, FdMethod::kCholeskySymmetric,
+      FdMethod::kCg,  FdMethod::kPcg,      FdMethod::kInnovations,    FdMethod::kMinv};
   return methods;
 }
 
@@ -28,22 +58,43 @@ FdMethod parse_fd_method(std::string_view name) {
   throw InputError("unknown forward dynamics method '" + std::string(name) + "' (expected " + known + ")");
 }
 
+bool is_iterative(FdMethod method) { return method == FdMethod::kCg || method == FdMethod::kPcg; }
+
 template <typename S>
-void forward_dynamics(FdMethod method, const Chain<S>& model, Workspace<S>& ws,
-                      const VecIn<S>& q, const VecIn<S>& v, const VecIn<S>& tau, VecOut<S> qdd) {
+CgResult forward_dynamics(FdMethod method, const Chain<S>& model, Workspace<S>& ws,
+                          const VecIn<S>& q, const VecIn<S>& v, const VecIn<S>& tau,
+                          VecOut<S> qdd, const FdOptions& options) {
+  CgOptions cg;
+  cg.tolerance = options.cg_tolerance;
+  cg.max_iterations = options.cg_max_iterations;
   switch (method) {
-    case FdMethod::kAba: aba(model, ws, q, v, tau, qdd); return;
-    case FdMethod::kCholesky: cholesky_fd(model, ws, q, v, tau, qdd); return;
+    case FdMethod::kAba: aba(model, ws, q, v, tau, qdd); break;
+    case FdMethod::kCholesky: cholesky_fd(model, ws, q, v, tau, qdd); break;
+    case FdMethod::kCholeskyDirect:
+      mass_matrix_route_fd(MassMatrixMethod::kDirect, model, ws, q, v, tau, qdd);
+      break;
+    case FdMethod::kCholeskySymmetric:
+      mass_matrix_route_fd(MassMatrixMethod::kSymmetric, model, ws, q, v, tau, qdd);
+      break;
+    case FdMethod::kCg:
+      cg.preconditioner = Preconditioner::kIdentity;
+      return cg_fd(model, ws, q, v, tau, qdd, cg);
+    case FdMethod::kPcg:
+      cg.preconditioner = Preconditioner::kCrbDiagonal;
+      return cg_fd(model, ws, q, v, tau, qdd, cg);
+    case FdMethod::kInnovations: innovations_fd(model, ws, q, v, tau, qdd); break;
+    case FdMethod::kMinv: minv_fd(model, ws, q, v, tau, qdd); break;
   }
+  return {};
 }
 
-template void forward_dynamics(FdMethod, const Chain<float>&, Workspace<float>&, const VecIn<float>&,
-                               const VecIn<float>&, const VecIn<float>&, VecOut<float>);
-template void forward_dynamics(FdMethod, const Chain<double>&, Workspace<double>&,
-                               const VecIn<double>&, const VecIn<double>&, const VecIn<double>&,
-                               VecOut<double>);
-template void forward_dynamics(FdMethod, const Chain<long double>&, Workspace<long double>&,
-                               const VecIn<long double>&, const VecIn<long double>&,
-                               const VecIn<long double>&, VecOut<long double>);
+#define SOADYN_INSTANTIATE(S)                                                                    \
+  template CgResult forward_dynamics(FdMethod, const Chain<S>&, Workspace<S>&, const VecIn<S>&,  \
+                                     const VecIn<S>&, const VecIn<S>&, VecOut<S>,                \
+                                     const FdOptions&);
+SOADYN_INSTANTIATE(float)
+SOADYN_INSTANTIATE(double)
+SOADYN_INSTANTIATE(long double)
+#undef SOADYN_INSTANTIATE
 
 }  // namespace soadyn

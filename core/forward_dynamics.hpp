@@ -6,23 +6,44 @@
 #include <string_view>
 #include <vector>
 
+#include "core/cg_fd.hpp"
 #include "core/chain.hpp"
 #include "core/workspace.hpp"
 
 namespace soadyn {
 
 enum class FdMethod {
-  kAba,       // articulated-body algorithm, O(n) (core/aba.hpp)
-  kCholesky,  // CRB mass matrix + Cholesky, O(n³) (core/cholesky_fd.hpp)
+  kAba,                // articulated-body algorithm, O(𝔑) (core/aba.hpp)
+  kCholesky,           // CRB mass matrix (Eq. 28) + Cholesky, O(𝔑³) (core/cholesky_fd.hpp)
+  kCholeskyDirect,     // direct mass matrix (Eq. 23) + Cholesky, O(𝔑³) (core/mass_matrix.hpp)
+  kCholeskySymmetric,  // symmetry-based mass matrix + Cholesky, O(𝔑³) (core/mass_matrix.hpp)
+  kCg,                 // conjugate gradients, Λ = I, O(𝔑²) (core/cg_fd.hpp)
+  kPcg,                // conjugate gradients, Λ = H R H*, O(𝔑²) (core/cg_fd.hpp)
+  kInnovations,        // [I + HφK] D [I + HφK]* triangular solves, O(𝔑²) (core/innovations.hpp)
+  kMinv,               // β̇ = 𝔐⁻¹ T̄ with 𝔐⁻¹ from Lemma 6, O(𝔑²) (core/minv.hpp)
 };
 
+// Names: aba | cholesky | cholesky-direct | cholesky-symmetric | cg | pcg | innovations | minv.
 std::string_view fd_method_name(FdMethod method);
 const std::vector<FdMethod>& all_fd_methods();
 // Throws InputError listing the known names if `name` is not one.
 FdMethod parse_fd_method(std::string_view name);
+// True for the methods that iterate to a tolerance (cg, pcg).
+bool is_iterative(FdMethod method);
 
+// Settings of the iterative methods; the others ignore them.
+struct FdOptions {
+  double cg_tolerance = 0;    // relative residual; 0 selects default_cg_tolerance<S>()
+  int cg_max_iterations = 0;  // 0 selects 𝔑
+};
+
+// β̇ = 𝔐⁻¹ (T − 𝔆) by `method`. Returns the CG diagnostics (iterations, true
+// relative residual, converged) for cg and pcg; the direct methods return
+// CgResult{} (0 iterations, residual 0, converged). A CG solve that misses its
+// tolerance returns its last iterate with converged = false; it does not throw.
 template <typename S>
-void forward_dynamics(FdMethod method, const Chain<S>& model, Workspace<S>& ws,
-                      const VecIn<S>& q, const VecIn<S>& v, const VecIn<S>& tau, VecOut<S> qdd);
+CgResult forward_dynamics(FdMethod method, const Chain<S>& model, Workspace<S>& ws,
+                          const VecIn<S>& q, const VecIn<S>& v, const VecIn<S>& tau,
+                          VecOut<S> qdd, const FdOptions& options = {});
 
 }  // namespace soadyn

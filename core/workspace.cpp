@@ -19,13 +19,24 @@ Workspace<S>::Workspace(const Chain<S>& model)
       zero_nv(VecX<S>::Zero(model.nv())),
       bias(model.nv()),
       mass_matrix(model.nv(), model.nv()),
-      llt(model.nv()) {
+      llt(model.nv()),
+      y(model.links().size()),
+      unit(VecX<S>::Zero(model.nv())),
+      cg_r(model.nv()),
+      cg_z(model.nv()),
+      cg_p(model.nv()),
+      cg_Mp(model.nv()),
+      factor(model.nv(), model.nv()),
+      mass_matrix_inverse(model.nv(), model.nv()) {
   for (const Link<S>& l : model.links()) {
     const int r = l.joint.nv;
     H.emplace_back(JointMatrix<S>::Zero(6, r));
     G.emplace_back(JointMatrix<S>::Zero(6, r));
     Dinv.emplace_back(SmallMat<S>::Zero(r, r));
     nu.emplace_back(SmallVec<S>::Zero(r));
+    D.emplace_back(SmallMat<S>::Zero(r, r));
+    Z_minv.emplace_back(JointMatrix<S>::Zero(6, r));
+    Lambda_inv.emplace_back(SmallMat<S>::Zero(r, r));
   }
 }
 

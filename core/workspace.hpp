@@ -34,6 +34,19 @@ struct Workspace {
   VecX<S> zero_nv, bias;
   MatX<S> mass_matrix;
   Eigen::LLT<MatX<S>> llt;
+  // CRB inverse dynamics (Eq. 29): the correction force y(k).
+  std::vector<Vec6<S>> y;
+  // Innovations factorization (Eq. 45, 54): D(k) = H P H*.
+  std::vector<SmallMat<S>> D;
+  // 𝔐⁻¹ in O(N²) (Lemma 6, core/minv.hpp): the row factors Z*(k), 6 × r_v.
+  std::vector<JointMatrix<S>> Z_minv;
+  // Preconditioned CG (Eq. 30): the blocks Λ⁻¹(k) = [H(k) R(k) H*(k)]⁻¹.
+  std::vector<SmallMat<S>> Lambda_inv;
+  // Joint-space vectors of the O(N²) methods: a unit acceleration e_c (the
+  // mass-matrix columns of Eq. 23) and the CG iterates r, z, p, 𝔐 p.
+  VecX<S> unit, cg_r, cg_z, cg_p, cg_Mp;
+  // The triangular factor [I + HφK] (Lemma 4) and 𝔐⁻¹ (Lemma 6).
+  MatX<S> factor, mass_matrix_inverse;
 };
 
 }  // namespace soadyn

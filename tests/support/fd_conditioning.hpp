@@ -1,0 +1,42 @@
+// How accurately a forward dynamics solve can agree with another one: the
+// conditioning of 𝔐 β̇ = T̄ = T − 𝔆 at a state, for tolerances of the
+// cross-method tests (tests/core/{forward_dynamics,cg_fd,innovations,minv,
+// armstrong}_test.cpp).
+//
+// A backward-stable solve (ABA, Cholesky, the innovations or 𝔐⁻¹ routes)
+// returns β̇ with ‖Δβ̇‖/‖β̇‖ ≲ c n κ ε relative to the exact β̇ of its computed
+// T̄; forming T̄ = T − 𝔆 itself loses the factor (‖T‖ + ‖𝔆‖) / ‖T̄‖ when the
+// two nearly cancel. Over 600+ random states of chains of every joint type
+// (n ≤ 128, κ ≤ 6·10⁶) two such solves were never more than 2.3 n κ ε·amp
+// apart, so 8 n κ ε·amp is a safe bound; a wrong term is O(1).
+#pragma once
+
+#include <Eigen/Eigenvalues>
+
+#include "core/crba.hpp"
+#include "core/random_chain.hpp"
+#include "core/rnea.hpp"
+
+namespace soadyn::test {
+
+struct FdConditioning {
+  double kappa;          // κ₂(𝔐)
+  double amplification;  // (‖T‖ + ‖𝔆‖) / ‖T − 𝔆‖
+  // Bound on ‖β̇ − β̇_ref‖₂ / ‖β̇_ref‖₂ between two backward-stable solves in
+  // arithmetic of unit roundoff eps.
+  double direct_tolerance(int nv, double eps) const { return 8.0 * nv * kappa * eps * amplification; }
+};
+
+inline FdConditioning fd_conditioning(const Chain<double>& model, const VecX<double>& q,
+                                      const VecX<double>& v, const VecX<double>& tau) {
+  Workspace<double> ws(model);
+  MatX<double> m(model.nv(), model.nv());
+  crba(model, ws, q, m);
+  const Eigen::SelfAdjointEigenSolver<MatX<double>> eig(m);
+  VecX<double> bias(model.nv());
+  bias_force(model, ws, q, v, bias);
+  return {eig.eigenvalues().maxCoeff() / eig.eigenvalues().minCoeff(),
+          (tau.norm() + bias.norm()) / (tau - bias).norm()};
+}
+
+}  // namespace soadyn::test
