@@ -132,7 +132,7 @@ struct PyModel {
 
 py::dict rollout_py(const PyModel& model, const Array& q0, const Array& v0, py::object controls, double dt,
                     py::object steps, const std::string& integrator, int record_every, const std::string& precision,
-                    int threads, py::object callback, std::vector<std::string> frames) {
+                    int threads, py::object callback, std::vector<std::string> frames, py::object pd) {
   const Chain<double>& m = model.chain;
   const auto bq = batch_of(q0, m.nq(), "q0"), bv = batch_of(v0, m.nv(), "v0");
   const int B = common_batch({bq, bv}, "q0 and v0");
@@ -165,8 +165,24 @@ py::dict rollout_py(const PyModel& model, const Array& q0, const Array& v0, py::
     if (steps.is_none()) throw InputError("give steps= (or controls of shape (B, T, nv))");
     o.steps = steps.cast<int>();
   }
+  PdController pd_controller;
+  if (!pd.is_none()) {
+    if (c.open_loop) throw InputError("give controls, pd or callback, not several");
+    const py::dict d = pd.cast<py::dict>();
+    for (const char* key : {"q_ref", "kp", "kd"})
+      if (!d.contains(key)) throw InputError(std::string("pd needs the key '") + key + "'");
+    auto flat = [](py::handle h) {
+      const Array a = h.cast<Array>();
+      return std::vector<double>(a.data(), a.data() + a.size());
+    };
+    pd_controller.q_ref = flat(d["q_ref"]);
+    pd_controller.kp = flat(d["kp"]);
+    pd_controller.kd = flat(d["kd"]);
+    if (d.contains("gravity_compensation")) pd_controller.gravity_compensation = d["gravity_compensation"].cast<bool>();
+    c.pd = &pd_controller;
+  }
   if (!callback.is_none()) {
-    if (c.open_loop) throw InputError("give controls or callback, not both");
+    if (c.open_loop || c.pd) throw InputError("give controls, pd or callback, not several");
     py::function fn = callback.cast<py::function>();
     c.callback = [fn, &m](const BatchView& view) {
       py::gil_scoped_acquire acquire;
@@ -238,7 +254,8 @@ PYBIND11_MODULE(_soadyn, mod) {
           py::arg("dt") = 1e-3, py::arg("steps") = py::none(), py::arg("integrator") = "semi-implicit",
           py::arg("record_every") = 1, py::arg("precision") = "f64", py::arg("threads") = 1,
           py::arg("callback") = py::none(), py::arg("frames") = std::vector<std::string>{},
-          "Batch rollout. controls: (B, T, nv) open-loop torques, or callback(step, t, q, v, tau) filling tau "
-          "in place. Returns a dict with q (B, T', nq), v (B, T', nv), failure, failed_step, limit_violations, "
+          py::arg("pd") = py::none(),
+          "Batch rollout. controls: (B, T, nv) open-loop torques; or pd=dict(q_ref=(nq,) or (B, nq), kp=(nv,), "
+          "kd=(nv,), gravity_compensation=True); or callback(step, t, q, v, tau) filling tau in place. Returns a dict with q (B, T', nq), v (B, T', nv), failure, failed_step, limit_violations, "
           "steps, seconds (and frames (B, T', F, 7) when frames= names links).");
 }
