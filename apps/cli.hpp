@@ -47,6 +47,7 @@ int cmd_info(const Args& args);
 int cmd_fd(const Args& args);
 int cmd_id(const Args& args);
 int cmd_mass(const Args& args);
+int cmd_minv(const Args& args);
 int cmd_bench(const Args& args);
 int cmd_rollout(const Args& args);
 

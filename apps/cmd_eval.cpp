@@ -1,13 +1,15 @@
-// soadyn fd | id | mass: evaluate the dynamics row by row on CSV from stdin.
+// soadyn fd | id | mass | minv: evaluate the dynamics row by row on CSV from stdin.
 #include <cstdio>
 #include <iostream>
 #include <string>
 #include <vector>
 
 #include "apps/cli.hpp"
-#include "core/crba.hpp"
+#include "core/crb_inverse_dynamics.hpp"
 #include "core/error.hpp"
 #include "core/forward_dynamics.hpp"
+#include "core/mass_matrix.hpp"
+#include "core/minv.hpp"
 #include "core/rnea.hpp"
 #include "io/csv.hpp"
 
@@ -99,34 +101,60 @@ int evaluate_rows(const CsvTable& t, const std::vector<std::vector<int>>& cols,
   return 0;
 }
 
+// What `fd` does with the CG diagnostics: --verbose prints each row's on
+// stderr; without it, one warning says how many rows missed the tolerance.
+struct FdReporting {
+  FdOptions options;
+  bool verbose = false;
+};
+
 template <typename S>
-int run_fd(const Chain<double>& model_f64, FdMethod method) {
+int run_fd(const Chain<double>& model_f64, FdMethod method, const FdReporting& reporting) {
   const Chain<S> model = model_f64.cast<S>();
   Workspace<S> ws(model);
   const CsvTable t = read_csv(std::cin, "stdin");
   const auto cols = locate_columns(t, {{"q", model.nq()}, {"v", model.nv()}, {"tau", model.nv()}});
   VecX<S> qdd(model.nv());
-  return evaluate_rows<S>(t, cols, header_row("qdd", model.nv()), [&](const std::vector<VecX<S>>& in) {
-    forward_dynamics<S>(method, model, ws, in[0], in[1], in[2], qdd);
+  std::string diagnostics;
+  int missed = 0;
+  size_t row = 0;
+  const int status = evaluate_rows<S>(t, cols, header_row("qdd", model.nv()), [&](const std::vector<VecX<S>>& in) {
+    const CgResult r = forward_dynamics<S>(method, model, ws, in[0], in[1], in[2], qdd, reporting.options);
+    if (is_iterative(method)) {
+      missed += r.converged ? 0 : 1;
+      char line[160];
+      std::snprintf(line, sizeof line, "stdin:%d: %s iterations %d residual %.3g%s\n", t.line[row],
+                    std::string(fd_method_name(method)).c_str(), r.iterations, r.residual,
+                    r.converged ? "" : " (not converged)");
+      diagnostics += line;
+    }
+    ++row;
     return qdd;
   });
+  if (reporting.verbose) std::fputs(diagnostics.c_str(), stderr);
+  else if (missed > 0)
+    std::fprintf(stderr, "soadyn: warning: %s missed its tolerance on %d of %zu rows (see --verbose)\n",
+                 std::string(fd_method_name(method)).c_str(), missed, t.rows.size());
+  return status;
 }
 
 template <typename S>
-int run_id(const Chain<double>& model_f64) {
+int run_id(const Chain<double>& model_f64, bool crb) {
   const Chain<S> model = model_f64.cast<S>();
   Workspace<S> ws(model);
   const CsvTable t = read_csv(std::cin, "stdin");
   const auto cols = locate_columns(t, {{"q", model.nq()}, {"v", model.nv()}, {"qdd", model.nv()}});
   VecX<S> tau(model.nv());
   return evaluate_rows<S>(t, cols, header_row("tau", model.nv()), [&](const std::vector<VecX<S>>& in) {
-    rnea(model, ws, in[0], in[1], in[2], tau);
+    if (crb) crb_inverse_dynamics(model, ws, in[0], in[1], in[2], tau);
+    else rnea(model, ws, in[0], in[1], in[2], tau);
     return tau;
   });
 }
 
-template <typename S>
-int run_mass(const Chain<double>& model_f64) {
+// An nv × nv matrix of q per row (mass, minv), printed row-major as m<i>_<j>.
+template <typename S, typename Fill>
+int run_matrix(const Chain<double>& model_f64, Fill fill) {
   const Chain<S> model = model_f64.cast<S>();
   Workspace<S> ws(model);
   const CsvTable t = read_csv(std::cin, "stdin");
@@ -138,8 +166,22 @@ int run_mass(const Chain<double>& model_f64) {
   MatX<S> M(n, n);
   using RowMajor = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   return evaluate_rows<S>(t, cols, header + "\n", [&](const std::vector<VecX<S>>& in) {
-    crba(model, ws, in[0], M);
+    fill(model, ws, in[0], M);
     return Eigen::Map<const VecX<S>>(RowMajor(M).data(), n * n).eval();
+  });
+}
+
+template <typename S>
+int run_mass(const Chain<double>& model_f64, MassMatrixMethod method) {
+  return run_matrix<S>(model_f64, [method](const Chain<S>& model, Workspace<S>& ws, const VecX<S>& q, MatX<S>& M) {
+    compute_mass_matrix(method, model, ws, q, M);
+  });
+}
+
+template <typename S>
+int run_minv(const Chain<double>& model_f64) {
+  return run_matrix<S>(model_f64, [](const Chain<S>& model, Workspace<S>& ws, const VecX<S>& q, MatX<S>& M) {
+    mass_matrix_inverse(model, ws, q, M);
   });
 }
 
@@ -147,22 +189,38 @@ int run_mass(const Chain<double>& model_f64) {
 
 int cmd_fd(const Args& args) {
   const FdMethod method = parse_fd_method(args.get("method", "aba"));
+  FdReporting reporting;
+  reporting.options.cg_tolerance = args.real("tol", 0.0);
+  if (reporting.options.cg_tolerance < 0) throw UsageError("--tol must be non-negative (0 selects the default)");
+  reporting.options.cg_max_iterations = static_cast<int>(args.integer("max-iter", 0, 0));
+  reporting.verbose = args.has("verbose");
   const Chain<double> model = load_model_option(args);
-  return use_float(args) ? run_fd<float>(model, method) : run_fd<double>(model, method);
+  return use_float(args) ? run_fd<float>(model, method, reporting) : run_fd<double>(model, method, reporting);
 }
 
 int cmd_id(const Args& args) {
   const std::string method = args.get("method", "rnea");
-  if (method != "rnea") throw UsageError("unknown inverse dynamics method '" + method + "' (expected rnea)");
+  if (method != "rnea" && method != "crb")
+    throw UsageError("unknown inverse dynamics method '" + method + "' (expected rnea|crb)");
   const Chain<double> model = load_model_option(args);
-  return use_float(args) ? run_id<float>(model) : run_id<double>(model);
+  const bool crb = method == "crb";
+  return use_float(args) ? run_id<float>(model, crb) : run_id<double>(model, crb);
 }
 
 int cmd_mass(const Args& args) {
-  const std::string method = args.get("method", "crb");
-  if (method != "crb") throw UsageError("unknown mass matrix method '" + method + "' (expected crb)");
+  MassMatrixMethod method;
+  try {
+    method = parse_mass_matrix_method(args.get("method", "crb"));
+  } catch (const InputError& e) {
+    throw UsageError(e.what());
+  }
   const Chain<double> model = load_model_option(args);
-  return use_float(args) ? run_mass<float>(model) : run_mass<double>(model);
+  return use_float(args) ? run_mass<float>(model, method) : run_mass<double>(model, method);
+}
+
+int cmd_minv(const Args& args) {
+  const Chain<double> model = load_model_option(args);
+  return use_float(args) ? run_minv<float>(model) : run_minv<double>(model);
 }
 
 }  // namespace soadyn::cli

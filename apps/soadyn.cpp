@@ -2,12 +2,14 @@
 //
 //   soadyn info  --model FILE
 //   soadyn fd    --model FILE [--method M] [--precision f64|f32] [--gravity gx,gy,gz]
-//   soadyn id    --model FILE [--method rnea] …
-//   soadyn mass  --model FILE …
+//                [--tol T] [--max-iter K] [--verbose]   (cg, pcg)
+//   soadyn id    --model FILE [--method rnea|crb] …
+//   soadyn mass  --model FILE [--method crb|direct|symmetric] …
+//   soadyn minv  --model FILE …
 //   soadyn bench fd --model FILE --batch B [--precision f64|f32] [--seconds S]
 //   soadyn rollout --model FILE --batch B --steps T --dt DT [--integrator I] [--controls F] [--out F] …
 //
-// fd, id and mass read CSV with a header on stdin and write CSV on stdout
+// fd, id, mass and minv read CSV with a header on stdin and write CSV on stdout
 // (docs/cli.md). Errors print one line on stderr and exit nonzero: 2 for bad
 // usage, 1 for bad models or data.
 #include <cstdio>
@@ -20,11 +22,13 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: soadyn <info|fd|id|mass|bench|rollout> --model FILE [options]\n"
+    "usage: soadyn <info|fd|id|mass|minv|bench|rollout> --model FILE [options]\n"
     "  info   nq, nv and the joints in chain order (base to tip)\n"
     "  fd     forward dynamics: CSV q*,v*,tau* on stdin -> qdd* on stdout\n"
+    "         --method aba|cholesky|cholesky-direct|cholesky-symmetric|cg|pcg|innovations|minv\n"
     "  id     inverse dynamics: CSV q*,v*,qdd* on stdin -> tau* on stdout\n"
     "  mass   mass matrix: CSV q* on stdin -> m<i>_<j> row-major on stdout\n"
+    "  minv   inverse mass matrix (Lemma 6): CSV q* on stdin -> m<i>_<j> row-major on stdout\n"
     "  bench  bench fd: time batched forward dynamics, print one JSON line\n"
     "  rollout  batch rollout: --batch B --steps T --dt DT [--integrator semi-implicit|rk4|euler]\n"
     "           [--precision f64|f32] [--threads K] [--controls F.npy|csv] [--record-every k --out F.npy|csv]\n";
@@ -41,7 +45,8 @@ int main(int argc, char** argv) {
   const std::vector<std::string> rest(argv + 2, argv + argc);
   const std::set<std::string> valued = {"model", "method", "precision", "gravity", "impl",
                                         "batch", "threads", "seconds", "tol", "seed", "steps", "dt",
-                                        "integrator", "controls", "record-every", "out", "backend"};
+                                        "integrator", "controls", "record-every", "out", "backend",
+                                        "max-iter"};
   const std::set<std::string> flags = {"verbose", "explain"};
   try {
     const Args args(rest, valued, flags);
@@ -49,6 +54,7 @@ int main(int argc, char** argv) {
     if (command == "fd") return cmd_fd(args);
     if (command == "id") return cmd_id(args);
     if (command == "mass") return cmd_mass(args);
+    if (command == "minv") return cmd_minv(args);
     if (command == "bench") return cmd_bench(args);
     if (command == "rollout") return cmd_rollout(args);
     throw UsageError("unknown command '" + command + "'");
