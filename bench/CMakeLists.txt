@@ -5,7 +5,7 @@ file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cp
 foreach(src ${bench_sources})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE soadyn::core soadyn::io benchmark::benchmark soadyn_warnings)
+  target_link_libraries(${name} PRIVATE soadyn::core soadyn::io soadyn::parallel benchmark::benchmark soadyn_warnings)
   target_compile_definitions(${name} PRIVATE SOADYN_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
   if(TARGET soadyn_simd)
     target_link_libraries(${name} PRIVATE soadyn::simd)

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include "core/chain.hpp"
@@ -22,7 +23,7 @@ class BlockStepper {
  public:
   BlockStepper(const Chain<S>& model, std::size_t block_size, int threads)
       : model_(model), bs_(block_size), nq_(model.nq() * block_size), nv_(model.nv() * block_size) {
-    for (int t = 0; t < threads; ++t) scratch_.emplace_back(nq_, nv_);
+    for (int t = 0; t < threads; ++t) scratch_.emplace_back(nq_, nv_, bs_);
   }
 
   void step(Integrator integrator, BlockDynamics<S>& dyn, BlockView<S> x, S dt, int thread) {
@@ -46,24 +47,33 @@ class BlockStepper {
     }
   }
 
-  // A non-finite or diverged state in slot s of the block.
-  Failure check(const BlockView<S>& x, std::size_t s, S limit) const {
-    S worst = S(0);
-    for (std::size_t j = 0; j < nq_ / bs_; ++j) worst = std::max(worst, std::abs(x.q[j * bs_ + s]));
-    for (std::size_t j = 0; j < nv_ / bs_; ++j) worst = std::max(worst, std::abs(x.v[j * bs_ + s]));
-    bool finite = true;
-    for (std::size_t j = 0; j < nq_ / bs_; ++j) finite = finite && std::isfinite(x.q[j * bs_ + s]);
-    for (std::size_t j = 0; j < nv_ / bs_; ++j) finite = finite && std::isfinite(x.v[j * bs_ + s]);
-    if (!finite) return Failure::kNonFinite;
-    return worst > limit ? Failure::kDiverged : Failure::kNone;
+  // Classifies every slot of the block after a step (coordinate-major loops,
+  // so the compiler vectorises them across states): failure(s) is kNonFinite
+  // for NaN/inf, kDiverged when |q|∞ or |v|∞ exceeds `limit`; outside_limits(s)
+  // when a coordinate is outside the model's [lower, upper].
+  void classify(const BlockView<S>& x, S limit, int thread) {
+    Scratch& sc = scratch_[static_cast<std::size_t>(thread)];
+    std::fill(sc.worst.begin(), sc.worst.end(), S(0));
+    std::fill(sc.nonfinite.begin(), sc.nonfinite.end(), 0);
+    std::fill(sc.outside.begin(), sc.outside.end(), 0);
+    const S huge = std::numeric_limits<S>::max();
+    auto scan = [&](const S* row, S lo, S hi) {
+      for (std::size_t i = 0; i < bs_; ++i) {
+        const S a = std::abs(row[i]);
+        sc.nonfinite[i] |= static_cast<unsigned char>(!(a <= huge));
+        sc.worst[i] = a > sc.worst[i] ? a : sc.worst[i];
+        sc.outside[i] |= static_cast<unsigned char>((row[i] < lo) | (row[i] > hi));
+      }
+    };
+    for (int j = 0; j < model_.nq(); ++j)
+      scan(x.q + static_cast<std::size_t>(j) * bs_, model_.q_lower()[j], model_.q_upper()[j]);
+    for (int j = 0; j < model_.nv(); ++j) scan(x.v + static_cast<std::size_t>(j) * bs_, -huge, huge);
+    for (std::size_t i = 0; i < bs_; ++i)
+      sc.failure[i] = sc.nonfinite[i] ? Failure::kNonFinite : sc.worst[i] > limit ? Failure::kDiverged : Failure::kNone;
   }
-
-  bool outside_limits(const BlockView<S>& x, std::size_t s) const {
-    for (int j = 0; j < model_.nq(); ++j) {
-      const S qj = x.q[static_cast<std::size_t>(j) * bs_ + s];
-      if (qj < model_.q_lower()[j] || qj > model_.q_upper()[j]) return true;
-    }
-    return false;
+  Failure failure(std::size_t s, int thread) const { return scratch_[static_cast<std::size_t>(thread)].failure[s]; }
+  bool outside_limits(std::size_t s, int thread) const {
+    return scratch_[static_cast<std::size_t>(thread)].outside[s] != 0;
   }
 
   // Puts slot s back to its state before the last step (frozen trajectories,
@@ -76,9 +86,12 @@ class BlockStepper {
 
  private:
   struct Scratch {
-    Scratch(std::size_t nq, std::size_t nv)
-        : q_prev(nq), v_prev(nv), q_stage(nq), v_stage(nv), tau_eff(nv), a(nv), v_sum(nv), a_sum(nv) {}
-    std::vector<S> q_prev, v_prev, q_stage, v_stage, tau_eff, a, v_sum, a_sum;
+    Scratch(std::size_t nq, std::size_t nv, std::size_t bs)
+        : q_prev(nq), v_prev(nv), q_stage(nq), v_stage(nv), tau_eff(nv), a(nv), v_sum(nv), a_sum(nv),
+          worst(bs), nonfinite(bs), outside(bs), failure(bs) {}
+    std::vector<S> q_prev, v_prev, q_stage, v_stage, tau_eff, a, v_sum, a_sum, worst;
+    std::vector<unsigned char> nonfinite, outside;
+    std::vector<Failure> failure;
   };
 
   static void copy(const S* from, std::vector<S>& to, std::size_t n) { std::copy(from, from + n, to.begin()); }

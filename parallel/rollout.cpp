@@ -165,14 +165,15 @@ class Rollout {
     const int nv = model_.nv();
     const std::size_t bs = tiles_.block_size();
     if (controls_.callback) return;  // loaded by call_back
-    for (std::size_t s = 0; s < bs; ++s) {
-      const std::size_t state = tiles_.state_of(block, s);
-      for (int j = 0; j < nv; ++j) {
-        S u = S(0);
-        if (controls_.open_loop)
-          u = S(controls_.open_loop[(state * static_cast<std::size_t>(o_.steps) + static_cast<std::size_t>(step)) *
-                                        static_cast<std::size_t>(nv) + static_cast<std::size_t>(j)]);
-        t.tau[static_cast<std::size_t>(j) * bs + s] = u;
+    if (!controls_.open_loop) {
+      std::fill_n(t.tau, static_cast<std::size_t>(nv) * bs, S(0));
+    } else {
+      const auto steps = static_cast<std::size_t>(o_.steps);
+      for (std::size_t s = 0; s < bs; ++s) {
+        // controls are (B, T, nv): trajectory `state`, this step
+        const double* u = controls_.open_loop + (tiles_.state_of(block, s) * steps + static_cast<std::size_t>(step)) *
+                                                    static_cast<std::size_t>(nv);
+        for (int j = 0; j < nv; ++j) t.tau[static_cast<std::size_t>(j) * bs + s] = S(u[j]);
       }
     }
     if (!controls_.pd) return;
@@ -196,15 +197,16 @@ class Rollout {
     BlockView<S> t = tiles_.block(block);
     stepper_.step(o_.integrator, *dynamics_, t, S(o_.dt), thread);
     // Flag, freeze and count, state by state.
+    stepper_.classify(t, S(o_.divergence_limit), thread);
     for (std::size_t s = 0; s < tiles_.block_size(); ++s) {
       const std::size_t state = tiles_.state_of(block, s);
       const bool real = tiles_.is_real(block, s);
       if (real && r.failure[state] == Failure::kNone) {
-        const Failure f = stepper_.check(t, s, S(o_.divergence_limit));
+        const Failure f = stepper_.failure(s, thread);
         if (f != Failure::kNone) {
           r.failure[state] = f;
           r.failed_step[state] = step + 1;
-        } else if (stepper_.outside_limits(t, s)) {
+        } else if (stepper_.outside_limits(s, thread)) {
           ++r.limit_violations[state];
         }
       }

@@ -1,0 +1,87 @@
+// Rollout throughput (states·steps/s) for the Panda, and the bare batched AB
+// kernel over the same batch in the same run, so the integrator and
+// bookkeeping overhead is a ratio, not a guess.
+//
+//   build/release/bench/rollout_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "core/random_chain.hpp"
+#include "io/model_file.hpp"
+#include "parallel/rollout.hpp"
+#include "simd/batch_dynamics.hpp"
+
+namespace {
+
+using soadyn::Chain;
+
+const Chain<double>& panda() {
+  static const Chain<double> m = soadyn::load_model(SOADYN_MODELS_DIR "/panda.urdf");
+  return m;
+}
+
+struct Batch {
+  std::vector<double> q, v;
+};
+
+Batch batch_of(int B) {
+  Batch b;
+  for (int i = 0; i < B; ++i) {
+    const soadyn::RandomState s = soadyn::random_state(panda(), static_cast<std::uint64_t>(i) + 1, 0.5);
+    b.q.insert(b.q.end(), s.q.data(), s.q.data() + 7);
+    b.v.insert(b.v.end(), s.v.data(), s.v.data() + 7);
+  }
+  return b;
+}
+
+constexpr int kSteps = 50;
+
+// args: batch, integrator (0 semi-implicit, 1 rk4), f32 (0/1), threads
+void BM_Rollout_Panda(benchmark::State& state) {
+  const int B = static_cast<int>(state.range(0));
+  const Batch b = batch_of(B);
+  soadyn::RolloutOptions o;
+  o.dt = 1e-3;
+  o.steps = kSteps;
+  o.integrator = state.range(1) ? soadyn::Integrator::kRk4 : soadyn::Integrator::kSemiImplicitEuler;
+  o.precision = state.range(2) ? soadyn::Precision::kF32 : soadyn::Precision::kF64;
+  o.parallel.threads = static_cast<int>(state.range(3));
+  o.record_every = 0;
+  for (auto _ : state) {
+    const soadyn::RolloutResult r = soadyn::rollout(panda(), B, b.q.data(), b.v.data(), soadyn::Controls{}, o);
+    benchmark::DoNotOptimize(r.q.data());
+    state.SetIterationTime(r.seconds);  // the stepping loop only
+  }
+  state.SetItemsProcessed(state.iterations() * B * kSteps);
+  state.SetLabel(soadyn::simd::isa_name(soadyn::simd::active_isa()).data());
+}
+BENCHMARK(BM_Rollout_Panda)
+    ->ArgNames({"batch", "rk4", "f32", "threads"})
+    ->ArgsProduct({{4096}, {0, 1}, {0, 1}, {1, 2}})
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+
+// The bare kernel: kSteps batched AB calls over the same batch (SoA, one thread).
+template <typename S>
+void BM_BareBatchAba_Panda(benchmark::State& state) {
+  const int B = static_cast<int>(state.range(0));
+  const Batch b = batch_of(B);
+  const soadyn::simd::BatchModel<S> model(panda());
+  soadyn::simd::BatchWorkspace<S> ws(model);
+  soadyn::simd::SoaBatch<S> q(7, B), v(7, B), tau(7, B), qdd(7, B);
+  const std::vector<S> qs(b.q.begin(), b.q.end()), vs(b.v.begin(), b.v.end());
+  soadyn::simd::pack(qs.data(), q.view());
+  soadyn::simd::pack(vs.data(), v.view());
+  for (auto _ : state) {
+    for (int s = 0; s < kSteps; ++s) soadyn::simd::batch_aba(model, ws, q.view(), v.view(), tau.view(), qdd.view());
+    benchmark::DoNotOptimize(qdd(0, 0));
+  }
+  state.SetItemsProcessed(state.iterations() * B * kSteps);
+}
+BENCHMARK(BM_BareBatchAba_Panda<double>)->Name("BM_BareBatchAba_Panda_f64")->Arg(4096)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BareBatchAba_Panda<float>)->Name("BM_BareBatchAba_Panda_f32")->Arg(4096)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
