@@ -1,19 +1,27 @@
 // soadyn rollout: a batch of trajectories from seeded random initial states,
 // with a progress bar on a terminal, a summary line, and --out written
 // atomically (a temporary file renamed on success; Ctrl-C leaves the old file).
+// Under an MPI launcher each rank rolls out a contiguous shard and rank 0
+// gathers and writes the same bytes as one process would (apps/mpi_job.hpp).
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <optional>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "apps/cli.hpp"
+#include "apps/mpi_job.hpp"
 #include "core/error.hpp"
 #include "io/csv.hpp"
 #include "io/npy.hpp"
@@ -32,14 +40,15 @@ bool ends_with(const std::string& s, const std::string& suffix) {
 
 // Trajectory b's initial state depends only on (seed, b): joint positions
 // uniform within the model's limits (±π where unbounded, identity
-// quaternions), zero velocities.
-void initial_states(const Chain<double>& m, long long batch, unsigned long long seed,
-                    std::vector<double>& q, std::vector<double>& v) {
-  q.resize(static_cast<size_t>(batch * m.nq()));
-  v.assign(static_cast<size_t>(batch * m.nv()), 0.0);
-  for (long long b = 0; b < batch; ++b) {
+// quaternions), zero velocities. Fills the shard's trajectories.
+void initial_states(const Chain<double>& m, Shard shard, unsigned long long seed, std::vector<double>& q,
+                    std::vector<double>& v) {
+  q.resize(static_cast<size_t>(shard.count * m.nq()));
+  v.assign(static_cast<size_t>(shard.count * m.nv()), 0.0);
+  for (long long s = 0; s < shard.count; ++s) {
+    const long long b = shard.first + s;
     std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ull + static_cast<unsigned long long>(b));
-    double* qb = q.data() + b * m.nq();
+    double* qb = q.data() + s * m.nq();
     for (const Link<double>& l : m.links()) neutral_configuration(l.joint, qb + l.joint.iq);
     for (const Link<double>& l : m.links()) {
       if (l.joint.type == JointType::kSpherical || l.joint.type == JointType::kFree) continue;
@@ -134,14 +143,47 @@ class ProgressBar {
   int last_ = -1;
 };
 
-}  // namespace
+// Rank 0's lines after the summary: each rank's shard and speed, the gather,
+// and a warning when ranks ran different SIMD ISAs (they differ in the last bits).
+void print_ranks(const std::vector<RankReport>& reports, long long steps, double gather_seconds, double gathered_bytes) {
+  for (size_t i = 0; i < reports.size(); ++i) {
+    const RankReport& p = reports[i];
+    if (p.shard.count == 0) {
+      std::printf("  rank %zu: no trajectories\n", i);
+      continue;
+    }
+    std::printf("  rank %zu: trajectories %lld..%lld (%lld), %.3f s, %.4g states*steps/s, engine %s\n", i,
+                p.shard.first, p.shard.first + p.shard.count - 1, p.shard.count, p.seconds,
+                double(p.shard.count) * double(steps) / p.seconds, p.engine.c_str());
+  }
+  std::printf("  gather to rank 0: %.3f s, %.4g MB\n", gather_seconds, gathered_bytes / 1e6);
+  for (const RankReport& p : reports)
+    if (p.shard.count > 0 && p.engine != reports.front().engine) {
+      std::fprintf(stderr, "soadyn: warning: ranks ran different engines (%s, %s): the output can differ in the "
+                   "last bits from a single-process run\n", reports.front().engine.c_str(), p.engine.c_str());
+      break;
+    }
+}
 
-int cmd_rollout(const Args& args) {
-  const Chain<double> model = load_model_option(args);
-  const long long batch = args.integer("batch", 1024, 1);
+// What a rank needs before stepping: the options, its shard and its
+// trajectories' initial states and controls.
+struct Setup {
+  explicit Setup(Chain<double> m) : model(std::move(m)) {}
+  Chain<double> model;
+  long long batch = 0;
+  RolloutOptions options;
+  std::string out;
+  std::vector<Shard> parts;  // every rank's shard
+  Shard mine;
+  std::vector<double> q0, v0, controls;
+};
+
+Setup prepare(const Args& args, int rank, int ranks) {
+  Setup s(load_model_option(args));
+  const long long batch = s.batch = args.integer("batch", 1024, 1);
   const long long steps = args.integer("steps", 1000, 1);
   if (steps > 1'000'000'000) throw UsageError("--steps is absurdly large");
-  RolloutOptions o;
+  RolloutOptions& o = s.options;
   o.dt = args.real("dt", 1e-3);
   if (!(o.dt > 0)) throw UsageError("--dt must be positive");
   o.steps = static_cast<int>(steps);
@@ -153,39 +195,69 @@ int cmd_rollout(const Args& args) {
   if (impl != "simd" && impl != "reference") throw UsageError("unknown --impl '" + impl + "' (expected reference|simd)");
   o.use_simd = impl == "simd";
   o.record_every = static_cast<int>(args.integer("record-every", 0, 0));
-  const std::string out = args.get("out", "");
-  if (!out.empty() && !ends_with(out, ".npy") && !ends_with(out, ".csv"))
+  s.out = args.get("out", "");
+  if (!s.out.empty() && !ends_with(s.out, ".npy") && !ends_with(s.out, ".csv"))
     throw UsageError("--out must name a .npy or .csv file");
-  if (batch * std::max<long long>(1, o.record_every ? steps / o.record_every : 1) * (model.nq() + model.nv()) > (1LL << 31))
+  if (batch * std::max<long long>(1, o.record_every ? steps / o.record_every : 1) * (s.model.nq() + s.model.nv()) >
+      (1LL << 31))
     throw UsageError("the recorded output would exceed 16 GiB; record less often (--record-every) or fewer states");
 
-  std::vector<double> q0, v0, controls;
-  initial_states(model, batch, static_cast<unsigned long long>(args.integer("seed", 1, 0)), q0, v0);
+  s.parts = shards(batch, ranks);
+  s.mine = s.parts[size_t(rank)];
+  initial_states(s.model, s.mine, static_cast<unsigned long long>(args.integer("seed", 1, 0)), s.q0, s.v0);
+  if (args.has("controls")) s.controls = read_controls(args.get("controls", ""), batch, o.steps, s.model.nv());
+  return s;
+}
+
+// The rollout of this process's shard (the whole batch without `job`); with
+// a job, rank 0 gathers, writes and reports, and the other ranks return 0.
+int execute(Setup& s, MpiJob* job) {
+  RolloutOptions& o = s.options;
+  const Shard mine = s.mine;
+  const int rank = job ? job->rank() : 0;
   Controls c;
-  if (args.has("controls")) {
-    controls = read_controls(args.get("controls", ""), batch, o.steps, model.nv());
-    c.open_loop = controls.data();
-  }
-  ProgressBar bar(o.steps, isatty(fileno(stderr)) != 0);
+  if (!s.controls.empty())
+    c.open_loop = s.controls.data() + size_t(mine.first) * size_t(o.steps) * size_t(s.model.nv());
+  ProgressBar bar(o.steps, rank == 0 && isatty(fileno(stderr)) != 0);
   o.progress = [&bar](int done) { bar.update(done); };
   g_interrupted.store(false);
   o.cancel = &g_interrupted;
   const auto previous = std::signal(SIGINT, on_sigint);
   RolloutResult r;
   try {
-    r = rollout(model, static_cast<int>(batch), q0.data(), v0.data(), c, o);
+    if (mine.count > 0) r = rollout(s.model, static_cast<int>(mine.count), s.q0.data(), s.v0.data(), c, o);
   } catch (const RolloutCancelled& e) {
     std::signal(SIGINT, previous);
-    std::fprintf(stderr, "\nsoadyn: interrupted: %s; %s\n", e.what(),
-                 out.empty() ? "nothing written" : (out + " left unchanged").c_str());
+    const std::string what = std::string("interrupted: ") + e.what() + "; " +
+                             (s.out.empty() ? "nothing written" : s.out + " left unchanged");
+    if (job) job->abort(what, 130);
+    std::fprintf(stderr, "\nsoadyn: %s\n", what.c_str());
     return 130;
+  } catch (const InputError& e) {
+    if (!job) throw;
+    throw InputError(std::string(e.what()) + " (indices relative to this rank's shard, trajectories " +
+                     std::to_string(mine.first) + ".." + std::to_string(mine.first + mine.count - 1) +
+                     " of the batch)");
   }
   std::signal(SIGINT, previous);
-  if (!out.empty()) {
-    const std::string tmp = out + ".tmp." + std::to_string(getpid());
+  std::vector<RankReport> reports;
+  double gather_seconds = 0;
+  if (job) {
+    // Test hook (tests/mpi): the rank named here dies after its shard, as a crashed machine would.
+    if (const char* k = std::getenv("SOADYN_TEST_KILL_RANK"); k && std::atoi(k) == rank) std::raise(SIGKILL);
+    const auto start = std::chrono::steady_clock::now();
+    job->gather(r, s.parts);
+    reports = job->gather_reports({mine, r.seconds, r.engine});
+    gather_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (rank != 0) return 0;
+    for (const RankReport& p : reports) r.seconds = std::max(r.seconds, p.seconds);  // the slowest shard
+  }
+  // Written only now: a file is never made from a partly gathered result.
+  if (!s.out.empty()) {
+    const std::string tmp = s.out + ".tmp." + std::to_string(getpid());
     try {
-      write_states(tmp, ends_with(out, ".npy"), r);
-      std::filesystem::rename(tmp, out);
+      write_states(tmp, ends_with(s.out, ".npy"), r);
+      std::filesystem::rename(tmp, s.out);
     } catch (...) {
       std::filesystem::remove(tmp);
       throw;
@@ -193,12 +265,18 @@ int cmd_rollout(const Args& args) {
   }
   int limited = 0;
   for (int n : r.limit_violations) limited += n > 0;
-  std::printf("rollout: %s batch=%lld steps=%d dt=%g %s %s threads=%d engine=%s: %.3f s, %.4g states*steps/s, "
+  const std::string ranks = job ? " ranks=" + std::to_string(job->size()) : "";
+  std::printf("rollout: %s batch=%lld steps=%d dt=%g %s %s%s threads=%d engine=%s: %.3f s, %.4g states*steps/s, "
               "failures %d/%lld, joint-limit excursions in %d trajectories%s%s\n",
-              model.name().c_str(), batch, o.steps, o.dt, std::string(integrator_name(o.integrator)).c_str(),
-              o.precision == Precision::kF32 ? "f32" : "f64", o.parallel.threads, r.engine, r.seconds,
-              r.states_steps_per_second(o.steps), r.failures(), batch, limited, out.empty() ? "" : ", wrote ",
-              out.c_str());
+              s.model.name().c_str(), s.batch, o.steps, o.dt, std::string(integrator_name(o.integrator)).c_str(),
+              o.precision == Precision::kF32 ? "f32" : "f64", ranks.c_str(), o.parallel.threads, r.engine, r.seconds,
+              r.states_steps_per_second(o.steps), r.failures(), s.batch, limited, s.out.empty() ? "" : ", wrote ",
+              s.out.c_str());
+  if (job) {
+    const double per_trajectory = double(r.records) * double(r.nq + r.nv) * sizeof(double) +
+                                  sizeof(Failure) + 2 * sizeof(int);
+    print_ranks(reports, o.steps, gather_seconds, double(s.batch - mine.count) * per_trajectory);
+  }
   int shown = 0;
   for (int b = 0; b < r.batch && shown < 5; ++b)
     if (r.failure[size_t(b)] != Failure::kNone) {
@@ -207,6 +285,41 @@ int cmd_rollout(const Args& args) {
       ++shown;
     }
   return 0;
+}
+
+}  // namespace
+
+int cmd_rollout(const Args& args) {
+  const std::unique_ptr<MpiJob> job = join_mpi_job();
+  if (!job) {
+    Setup s = prepare(args, 0, 1);
+    return execute(s, nullptr);
+  }
+  // Setup errors (usage, model, controls file) are mostly the same on every
+  // rank: the ranks agree on the first, rank 0 reports it and all exit with its code.
+  std::optional<Setup> s;
+  JobError failure;
+  try {
+    s.emplace(prepare(args, job->rank(), job->size()));
+  } catch (const UsageError& e) {
+    failure = {e.what(), 2};
+  } catch (const std::exception& e) {
+    failure = {e.what(), 1};
+  }
+  failure = job->first_error(failure);
+  if (failure.code != 0) {
+    if (job->rank() == 0) std::fprintf(stderr, "soadyn: error: %s\n", failure.message.c_str());
+    return failure.code;
+  }
+  // From here a rank that throws ends the whole job at once: no rank waits
+  // forever in a gather and rank 0 never writes the file.
+  try {
+    return execute(*s, job.get());
+  } catch (const UsageError& e) {
+    job->abort(e.what(), 2);
+  } catch (const std::exception& e) {
+    job->abort(e.what(), 1);
+  }
 }
 
 }  // namespace soadyn::cli
