@@ -1,5 +1,7 @@
 add_library(soadyn_io
+  chain_file.cpp
   csv.cpp
+  json.cpp
   model_file.cpp
   npy.cpp
   urdf.cpp)
