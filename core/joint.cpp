@@ -44,9 +44,9 @@ std::string_view joint_type_name(JointType type) {
 }
 
 bool parse_joint_type(std::string_view name, JointType& out) {
-  for (JointType t : {JointType::kRevolute, JointType::kPrismatic, JointType::kCylindrical,
-                      JointType::kUniversal, JointType::kSpherical, JointType::kPlanar,
-                      JointType::kFree}) {
+  for (JointType t :
+       {JointType::kRevolute, JointType::kPrismatic, JointType::kCylindrical, JointType::kUniversal,
+        JointType::kSpherical, JointType::kPlanar, JointType::kFree}) {
     if (joint_type_name(t) == name) {
       out = t;
       return true;
@@ -212,7 +212,8 @@ void integrate_configuration(const Joint<S>& j, const S* q, const S* v, S dt, S*
     case JointType::kFree: {
       // SE(3) exponential of the body twist (ω, v)·dt.
       const Vec3<S> r = Vec3<S>(v[0], v[1], v[2]) * dt;
-      const Vec3<S> d = quaternion_rotation(q + 3) * (so3_left_jacobian(r) * Vec3<S>(v[3], v[4], v[5]) * dt);
+      const Vec3<S> d =
+          quaternion_rotation(q + 3) * (so3_left_jacobian(r) * Vec3<S>(v[3], v[4], v[5]) * dt);
       for (int i = 0; i < 3; ++i) out[i] = q[i] + d[i];
       integrate_quaternion(q + 3, r, out + 3);
       break;
@@ -227,11 +228,11 @@ void neutral_configuration(const Joint<S>& j, S* q) {
   if (j.type == JointType::kFree) q[3] = S(1);
 }
 
-#define SOADYN_INSTANTIATE(S)                                                                 \
-  template Transform<S> joint_transform(const Joint<S>&, const S*);                           \
-  template JointMatrix<S> joint_matrix(const Joint<S>&, const S*);                            \
-  template Vec6<S> joint_matrix_rate_times_velocity(const Joint<S>&, const S*, const S*);     \
-  template void integrate_configuration(const Joint<S>&, const S*, const S*, S, S*);          \
+#define SOADYN_INSTANTIATE(S)                                                             \
+  template Transform<S> joint_transform(const Joint<S>&, const S*);                       \
+  template JointMatrix<S> joint_matrix(const Joint<S>&, const S*);                        \
+  template Vec6<S> joint_matrix_rate_times_velocity(const Joint<S>&, const S*, const S*); \
+  template void integrate_configuration(const Joint<S>&, const S*, const S*, S, S*);      \
   template void neutral_configuration(const Joint<S>&, S*);
 SOADYN_INSTANTIATE(float)
 SOADYN_INSTANTIATE(double)

@@ -1,9 +1,8 @@
 #include "core/operators.hpp"
 
+#include <Eigen/Cholesky>
 #include <string>
 #include <vector>
-
-#include <Eigen/Cholesky>
 
 #include "core/error.hpp"
 #include "core/kinematics.hpp"
@@ -28,8 +27,7 @@ MatX<S> transition_operator(const MatX<S>& E, int n) {
 }  // namespace
 
 template <typename S>
-StackedOperators<S> stacked_operators(const Chain<S>& model, const VecIn<S>& q,
-                                      const VecIn<S>& v) {
+StackedOperators<S> stacked_operators(const Chain<S>& model, const VecIn<S>& q, const VecIn<S>& v) {
   check_vector<S>(q, model.nq(), "q");
   check_vector<S>(v, model.nv(), "v");
   if (model.nv() > 0 && model.armature().cwiseAbs().maxCoeff() > S(0))
@@ -76,8 +74,8 @@ StackedOperators<S> stacked_operators(const Chain<S>& model, const VecIn<S>& q,
   for (int p = 0; p < n; ++p) {
     const int i = link_of(p);
     const Joint<S>& j = model.link(i).joint;
-    const Vec6<S> V_parent = p + 1 < n ? Vec6<S>(op.V.template segment<6>(6 * (p + 1)))
-                                       : Vec6<S>::Zero();  // V(n+1) = 0
+    const Vec6<S> V_parent =
+        p + 1 < n ? Vec6<S>(op.V.template segment<6>(6 * (p + 1))) : Vec6<S>::Zero();  // V(n+1) = 0
     const Vec6<S> dV = op.H.block(dof[static_cast<size_t>(p)], 6 * p, j.nv, 6).transpose() *
                        beta.segment(dof[static_cast<size_t>(p)], j.nv);
     op.a.template segment<6>(6 * p) =
@@ -133,9 +131,8 @@ StackedOperators<S> stacked_operators(const Chain<S>& model, const VecIn<S>& q,
   return op;
 }
 
-#define SOADYN_INSTANTIATE(S)                                                                \
-  template StackedOperators<S> stacked_operators(const Chain<S>&, const VecIn<S>&,           \
-                                                 const VecIn<S>&);
+#define SOADYN_INSTANTIATE(S) \
+  template StackedOperators<S> stacked_operators(const Chain<S>&, const VecIn<S>&, const VecIn<S>&);
 SOADYN_INSTANTIATE(float)
 SOADYN_INSTANTIATE(double)
 SOADYN_INSTANTIATE(long double)

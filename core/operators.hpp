@@ -35,8 +35,8 @@ namespace soadyn {
 
 template <typename S>
 struct StackedOperators {
-  int n = 0;     // number of links
-  int dofs = 0;  // 𝔑 (Eq. 12)
+  int n = 0;                  // number of links
+  int dofs = 0;               // 𝔑 (Eq. 12)
   MatX<S> joint_permutation;  // Π, 𝔑 × 𝔑: storage-order joint vector → paper order
 
   // Sec. II (Eq. 18–21), 6n × 6n unless noted.
@@ -66,7 +66,6 @@ struct StackedOperators {
 // ModelError for a model with joint armature, NumericalError naming the joint
 // if a D(k) is not positive definite.
 template <typename S>
-StackedOperators<S> stacked_operators(const Chain<S>& model, const VecIn<S>& q,
-                                      const VecIn<S>& v);
+StackedOperators<S> stacked_operators(const Chain<S>& model, const VecIn<S>& q, const VecIn<S>& v);
 
 }  // namespace soadyn

@@ -7,6 +7,8 @@
 // and against physics along trajectories of whole chains: link accelerations
 // are the time derivatives of link velocities, link forces are the rates of
 // link momenta, and unactuated undamped motion conserves energy.
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -14,8 +16,6 @@
 #include <random>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "core/aba.hpp"
 #include "core/cholesky_fd.hpp"
@@ -314,7 +314,8 @@ TEST(JointTypesChains, LinkAccelerationsAreDerivativesOfLinkVelocities) {
         world_velocities(model, advance(model, s.q, s.v, -kH), s.v - kH * qdd);
     for (int i = 0; i < model.n_links(); ++i) {
       const Mat3<double>& R = ws.X_world[i].R;
-      const Vec6<double> alpha_world = spatial<double>(R * angular(ws.alpha[i]), R * linear(ws.alpha[i]));
+      const Vec6<double> alpha_world =
+          spatial<double>(R * angular(ws.alpha[i]), R * linear(ws.alpha[i]));
       const size_t k = static_cast<size_t>(i);
       EXPECT_TRUE(is_near(alpha_world, ((Vp[k] - Vm[k]) / (2 * kH)).eval(), kFdTol, kFdTol))
           << "link " << i;

@@ -5,11 +5,11 @@
 //
 // Ordering: the operators are in the paper's order (tip link first); Π maps
 // the algorithms' storage-order joint vectors to it (core/operators.hpp).
+#include <gtest/gtest.h>
+
 #include <cstdint>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "core/aba.hpp"
 #include "core/crba.hpp"
@@ -51,7 +51,8 @@ std::vector<Case> cases() {
   for (int n = 1; n <= 6; ++n) {
     for (std::uint64_t seed : {1u, 2u, 3u}) {
       const Chain<double> model =
-          (seed == 3 ? random_rp_chain(n, seed) : random_mixed_chain(n, seed)).with_gravity(no_gravity);
+          (seed == 3 ? random_rp_chain(n, seed) : random_mixed_chain(n, seed))
+              .with_gravity(no_gravity);
       out.push_back({model.name() + " n=" + std::to_string(n) + " seed=" + std::to_string(seed),
                      model, random_state(model, 100 + seed)});
     }
@@ -59,13 +60,19 @@ std::vector<Case> cases() {
   return out;
 }
 
-MatXd identity(Eigen::Index size) { return MatXd::Identity(size, size); }
+MatXd identity(Eigen::Index size) {
+  return MatXd::Identity(size, size);
+}
 
 // Block (i, j) of a 6n × 6n operator (paper indices, 0-based).
-Mat6<double> block(const MatXd& A, int i, int j) { return A.block<6, 6>(6 * i, 6 * j); }
+Mat6<double> block(const MatXd& A, int i, int j) {
+  return A.block<6, 6>(6 * i, 6 * j);
+}
 
 // The storage link of paper block p.
-int storage(const StackedOperators<double>& op, int p) { return op.n - 1 - p; }
+int storage(const StackedOperators<double>& op, int p) {
+  return op.n - 1 - p;
+}
 
 template <typename Check>
 void for_each_case(Check check) {
@@ -99,30 +106,30 @@ TEST(OperatorIdentities, Eq20_PhiIsInverseOfIMinusEphi) {
 }
 
 TEST(OperatorIdentities, Eq21_MassMatrixIsHphiMphiStarHstar) {
-  for_each_case([](const Chain<double>& model, const RandomState& s,
-                   const StackedOperators<double>& op) {
-    Workspace<double> ws(model);
-    MatXd mass_matrix(model.nv(), model.nv());
-    crba(model, ws, s.q, mass_matrix);
-    const MatXd& Pi = op.joint_permutation;
-    const MatXd from_operators = op.H * op.phi * op.M * op.phi.transpose() * op.H.transpose();
-    EXPECT_TRUE(is_near((Pi.transpose() * from_operators * Pi).eval(), mass_matrix, kRtol));
-  });
+  for_each_case(
+      [](const Chain<double>& model, const RandomState& s, const StackedOperators<double>& op) {
+        Workspace<double> ws(model);
+        MatXd mass_matrix(model.nv(), model.nv());
+        crba(model, ws, s.q, mass_matrix);
+        const MatXd& Pi = op.joint_permutation;
+        const MatXd from_operators = op.H * op.phi * op.M * op.phi.transpose() * op.H.transpose();
+        EXPECT_TRUE(is_near((Pi.transpose() * from_operators * Pi).eval(), mass_matrix, kRtol));
+      });
 }
 
 TEST(OperatorIdentities, Eq21_BiasIsHphi_Mphistar_a_plus_b) {
-  for_each_case([](const Chain<double>& model, const RandomState& s,
-                   const StackedOperators<double>& op) {
-    Workspace<double> ws(model);
-    VecXd bias(model.nv());
-    rnea(model, ws, s.q, s.v, VecXd::Zero(model.nv()), bias);
-    // 𝔆 = H φ (M φ* a + b)
-    const VecXd C = op.H * op.phi * (op.M * op.phi.transpose() * op.a + op.b);
-    EXPECT_TRUE(is_near((op.joint_permutation.transpose() * C).eval(), bias, kRtol, kRtol));
-    // V = φ* H* β equals the recursion's V(k) (Eq. 17a)
-    for (int p = 0; p < op.n; ++p)
-      EXPECT_TRUE(is_near(op.V.segment<6>(6 * p), ws.V[storage(op, p)], kRtol, kRtol)) << p;
-  });
+  for_each_case(
+      [](const Chain<double>& model, const RandomState& s, const StackedOperators<double>& op) {
+        Workspace<double> ws(model);
+        VecXd bias(model.nv());
+        rnea(model, ws, s.q, s.v, VecXd::Zero(model.nv()), bias);
+        // 𝔆 = H φ (M φ* a + b)
+        const VecXd C = op.H * op.phi * (op.M * op.phi.transpose() * op.a + op.b);
+        EXPECT_TRUE(is_near((op.joint_permutation.transpose() * C).eval(), bias, kRtol, kRtol));
+        // V = φ* H* β equals the recursion's V(k) (Eq. 17a)
+        for (int p = 0; p < op.n; ++p)
+          EXPECT_TRUE(is_near(op.V.segment<6>(6 * p), ws.V[storage(op, p)], kRtol, kRtol)) << p;
+      });
 }
 
 TEST(OperatorIdentities, Eq26_Lemma1_MEqualsRMinusEphiREphiStar) {
@@ -132,17 +139,18 @@ TEST(OperatorIdentities, Eq26_Lemma1_MEqualsRMinusEphiREphiStar) {
 }
 
 TEST(OperatorIdentities, Eq27_Lemma1_PhiMPhiStarEqualsRPlusPhiTildeRPlusRPhiTildeStar) {
-  for_each_case([](const Chain<double>& model, const RandomState& s,
-                   const StackedOperators<double>& op) {
-    const MatXd phi_tilde = op.phi - identity(6 * op.n);  // Eq. 27: φ̃ = φ − I
-    const MatXd rhs = op.R + phi_tilde * op.R + op.R * phi_tilde.transpose();
-    EXPECT_TRUE(is_near((op.phi * op.M * op.phi.transpose()).eval(), rhs, kRtol));
-    // R(k) agrees with the O(n) composite-body recursion of core/crba.
-    Workspace<double> ws(model);
-    MatXd mass_matrix(model.nv(), model.nv());
-    crba(model, ws, s.q, mass_matrix);
-    for (int p = 0; p < op.n; ++p) EXPECT_TRUE(is_near(block(op.R, p, p), ws.R[storage(op, p)], kRtol));
-  });
+  for_each_case(
+      [](const Chain<double>& model, const RandomState& s, const StackedOperators<double>& op) {
+        const MatXd phi_tilde = op.phi - identity(6 * op.n);  // Eq. 27: φ̃ = φ − I
+        const MatXd rhs = op.R + phi_tilde * op.R + op.R * phi_tilde.transpose();
+        EXPECT_TRUE(is_near((op.phi * op.M * op.phi.transpose()).eval(), rhs, kRtol));
+        // R(k) agrees with the O(n) composite-body recursion of core/crba.
+        Workspace<double> ws(model);
+        MatXd mass_matrix(model.nv(), model.nv());
+        crba(model, ws, s.q, mass_matrix);
+        for (int p = 0; p < op.n; ++p)
+          EXPECT_TRUE(is_near(block(op.R, p, p), ws.R[storage(op, p)], kRtol));
+      });
 }
 
 TEST(OperatorIdentities, Eq41_PplusForms) {
@@ -154,8 +162,8 @@ TEST(OperatorIdentities, Eq41_PplusForms) {
     EXPECT_TRUE(is_near((tb * P * tb.transpose()).eval(), Pplus, kRtol));
     // Eq. 38, 39: τ̄* is the projection with τ̄* H* = 0 and H P τ̄* = 0.
     EXPECT_TRUE(is_near((tb * tb).eval(), tb, kRtol));
-    EXPECT_TRUE(is_near((tb.transpose() * op.H.transpose()).eval(),
-                        MatXd::Zero(6 * op.n, op.dofs), 0.0, kRtol));
+    EXPECT_TRUE(is_near((tb.transpose() * op.H.transpose()).eval(), MatXd::Zero(6 * op.n, op.dofs),
+                        0.0, kRtol));
     EXPECT_TRUE(is_near((op.H * P * tb.transpose()).eval(), MatXd::Zero(op.dofs, 6 * op.n), 0.0,
                         kRtol * P.cwiseAbs().maxCoeff()));
   });
@@ -181,24 +189,24 @@ TEST(OperatorIdentities, Eq59_MEqualsPMinusEpsiPEphiStar) {
 // The O(n) algorithm's articulated-body quantities (Eq. 45) are the diagonal
 // blocks of the operators.
 TEST(OperatorIdentities, Eq45_ArticulatedBodyQuantitiesMatchAba) {
-  for_each_case([](const Chain<double>& model, const RandomState& s,
-                   const StackedOperators<double>& op) {
-    Workspace<double> ws(model);
-    VecXd qdd(model.nv());
-    aba(model, ws, s.q, s.v, s.u, qdd);
-    const MatXd Dinv = op.D.inverse();
-    for (int p = 0, d = 0; p < op.n; ++p) {
-      const int i = storage(op, p);
-      const int r = model.link(i).joint.nv;
-      SCOPED_TRACE("paper link k = " + std::to_string(p + 1));
-      EXPECT_TRUE(is_near(block(op.P, p, p), ws.P[i], kRtol));
-      EXPECT_TRUE(is_near((block(op.tau_bar, p, p) * block(op.P, p, p)).eval(), ws.Pplus[i], kRtol,
-                          kRtol * ws.P[i].cwiseAbs().maxCoeff()));
-      EXPECT_TRUE(is_near(op.G.block(6 * p, d, 6, r), ws.G[i], kRtolInverse));
-      EXPECT_TRUE(is_near(Dinv.block(d, d, r, r), ws.Dinv[i], kRtolInverse));
-      d += r;
-    }
-  });
+  for_each_case(
+      [](const Chain<double>& model, const RandomState& s, const StackedOperators<double>& op) {
+        Workspace<double> ws(model);
+        VecXd qdd(model.nv());
+        aba(model, ws, s.q, s.v, s.u, qdd);
+        const MatXd Dinv = op.D.inverse();
+        for (int p = 0, d = 0; p < op.n; ++p) {
+          const int i = storage(op, p);
+          const int r = model.link(i).joint.nv;
+          SCOPED_TRACE("paper link k = " + std::to_string(p + 1));
+          EXPECT_TRUE(is_near(block(op.P, p, p), ws.P[i], kRtol));
+          EXPECT_TRUE(is_near((block(op.tau_bar, p, p) * block(op.P, p, p)).eval(), ws.Pplus[i],
+                              kRtol, kRtol * ws.P[i].cwiseAbs().maxCoeff()));
+          EXPECT_TRUE(is_near(op.G.block(6 * p, d, 6, r), ws.G[i], kRtolInverse));
+          EXPECT_TRUE(is_near(Dinv.block(d, d, r, r), ws.Dinv[i], kRtolInverse));
+          d += r;
+        }
+      });
 }
 
 // Eq. 53 with aba's own quantities (Workspace after aba()) and the link forces
@@ -244,24 +252,25 @@ TEST(OperatorIdentities, Lemma3_PsiInverse) {
 }
 
 TEST(OperatorIdentities, Lemma4_InnovationsFactorization) {
-  for_each_case([](const Chain<double>& model, const RandomState& s,
-                   const StackedOperators<double>& op) {
-    Workspace<double> ws(model);
-    MatXd mass_matrix(model.nv(), model.nv());
-    crba(model, ws, s.q, mass_matrix);
-    const MatXd& Pi = op.joint_permutation;
-    const MatXd factor = identity(op.dofs) + op.H * op.phi * op.K;
-    EXPECT_TRUE(is_near((factor * op.D * factor.transpose()).eval(),
-                        (Pi * mass_matrix * Pi.transpose()).eval(), kRtol));
-    // [I + HφK] is block lower triangular with identity diagonal blocks: the
-    // strict upper part and the diagonal blocks minus I are exactly zero.
-    for (int p = 0, d = 0; p < op.n; ++p) {
-      const int r = model.link(storage(op, p)).joint.nv;
-      EXPECT_EQ(factor.block(d, d, r, op.dofs - d).rightCols(op.dofs - d - r).cwiseAbs().sum(), 0.0);
-      EXPECT_TRUE(is_near(factor.block(d, d, r, r), identity(r), 0.0, 0.0));
-      d += r;
-    }
-  });
+  for_each_case(
+      [](const Chain<double>& model, const RandomState& s, const StackedOperators<double>& op) {
+        Workspace<double> ws(model);
+        MatXd mass_matrix(model.nv(), model.nv());
+        crba(model, ws, s.q, mass_matrix);
+        const MatXd& Pi = op.joint_permutation;
+        const MatXd factor = identity(op.dofs) + op.H * op.phi * op.K;
+        EXPECT_TRUE(is_near((factor * op.D * factor.transpose()).eval(),
+                            (Pi * mass_matrix * Pi.transpose()).eval(), kRtol));
+        // [I + HφK] is block lower triangular with identity diagonal blocks: the
+        // strict upper part and the diagonal blocks minus I are exactly zero.
+        for (int p = 0, d = 0; p < op.n; ++p) {
+          const int r = model.link(storage(op, p)).joint.nv;
+          EXPECT_EQ(factor.block(d, d, r, op.dofs - d).rightCols(op.dofs - d - r).cwiseAbs().sum(),
+                    0.0);
+          EXPECT_TRUE(is_near(factor.block(d, d, r, r), identity(r), 0.0, 0.0));
+          d += r;
+        }
+      });
 }
 
 TEST(OperatorIdentities, Lemma5_FactorInverse) {
@@ -275,19 +284,19 @@ TEST(OperatorIdentities, Lemma5_FactorInverse) {
 }
 
 TEST(OperatorIdentities, Lemma6_MassMatrixInverse) {
-  for_each_case([](const Chain<double>& model, const RandomState& s,
-                   const StackedOperators<double>& op) {
-    Workspace<double> ws(model);
-    MatXd mass_matrix(model.nv(), model.nv());
-    crba(model, ws, s.q, mass_matrix);
-    const MatXd& Pi = op.joint_permutation;
-    const MatXd L = identity(op.dofs) - op.H * op.psi * op.K;
-    // 𝔐⁻¹ = [I − HψK]* D⁻¹ [I − HψK], in storage order
-    const MatXd inverse = Pi.transpose() * L.transpose() * op.D.inverse() * L * Pi;
-    EXPECT_TRUE(is_near((inverse * mass_matrix).eval(), identity(op.dofs), kRtolInverse,
-                        kRtolInverse));
-    EXPECT_TRUE(is_near(inverse, mass_matrix.inverse().eval(), kRtolInverse));
-  });
+  for_each_case(
+      [](const Chain<double>& model, const RandomState& s, const StackedOperators<double>& op) {
+        Workspace<double> ws(model);
+        MatXd mass_matrix(model.nv(), model.nv());
+        crba(model, ws, s.q, mass_matrix);
+        const MatXd& Pi = op.joint_permutation;
+        const MatXd L = identity(op.dofs) - op.H * op.psi * op.K;
+        // 𝔐⁻¹ = [I − HψK]* D⁻¹ [I − HψK], in storage order
+        const MatXd inverse = Pi.transpose() * L.transpose() * op.D.inverse() * L * Pi;
+        EXPECT_TRUE(
+            is_near((inverse * mass_matrix).eval(), identity(op.dofs), kRtolInverse, kRtolInverse));
+        EXPECT_TRUE(is_near(inverse, mass_matrix.inverse().eval(), kRtolInverse));
+      });
 }
 
 // Lemma 7, with two transcription slips corrected (derived from Eq. 61):
@@ -295,45 +304,45 @@ TEST(OperatorIdentities, Lemma6_MassMatrixInverse) {
 // the paper's K T̄ being K T (z = ψ(K T + b + P a) holds T, not T̄) and its
 // ψ* K* a being K* ψ* a (only that product has the right shape, 𝔑 × 6n · 6n).
 TEST(OperatorIdentities, Lemma7_FullForwardDynamics) {
-  for_each_case([](const Chain<double>& model, const RandomState& s,
-                   const StackedOperators<double>& op) {
-    Workspace<double> ws(model);
-    VecXd qdd(model.nv());
-    aba(model, ws, s.q, s.v, s.u, qdd);
-    const MatXd& Pi = op.joint_permutation;
-    const VecXd T = Pi * s.u;
-    const MatXd L = identity(op.dofs) - op.H * op.psi * op.K;
-    const VecXd z = op.psi * (op.K * T + op.b + op.P * op.a);
-    const VecXd beta_dot =
-        L.transpose() * op.D.inverse() * (T - op.H * z) - op.K.transpose() * op.psi.transpose() * op.a;
-    EXPECT_TRUE(is_near((Pi.transpose() * beta_dot).eval(), qdd, kRtolInverse, kRtolInverse));
-  });
+  for_each_case(
+      [](const Chain<double>& model, const RandomState& s, const StackedOperators<double>& op) {
+        Workspace<double> ws(model);
+        VecXd qdd(model.nv());
+        aba(model, ws, s.q, s.v, s.u, qdd);
+        const MatXd& Pi = op.joint_permutation;
+        const VecXd T = Pi * s.u;
+        const MatXd L = identity(op.dofs) - op.H * op.psi * op.K;
+        const VecXd z = op.psi * (op.K * T + op.b + op.P * op.a);
+        const VecXd beta_dot = L.transpose() * op.D.inverse() * (T - op.H * z) -
+                               op.K.transpose() * op.psi.transpose() * op.a;
+        EXPECT_TRUE(is_near((Pi.transpose() * beta_dot).eval(), qdd, kRtolInverse, kRtolInverse));
+      });
 }
 
 // The intermediate quantities of the AB recursion as operator expressions
 // (Eq. 56, with the bias terms of Eq. 61): z = ψ(K T + b + P a),
 // ε = T − H z, ν = D⁻¹ ε, α = ψ*(H* ν + a) — against aba's workspace.
 TEST(OperatorIdentities, Eq61_AbRecursionQuantitiesAreOperatorExpressions) {
-  for_each_case([](const Chain<double>& model, const RandomState& s,
-                   const StackedOperators<double>& op) {
-    Workspace<double> ws(model);
-    VecXd qdd(model.nv());
-    aba(model, ws, s.q, s.v, s.u, qdd);
-    const VecXd T = op.joint_permutation * s.u;
-    const VecXd z = op.psi * (op.K * T + op.b + op.P * op.a);
-    const VecXd nu = op.D.inverse() * (T - op.H * z);
-    const VecXd alpha = op.psi.transpose() * (op.H.transpose() * nu + op.a);
-    for (int p = 0, d = 0; p < op.n; ++p) {
-      const int i = storage(op, p);
-      const int r = model.link(i).joint.nv;
-      SCOPED_TRACE("paper link k = " + std::to_string(p + 1));
-      EXPECT_TRUE(is_near(op.a.segment<6>(6 * p), ws.a[i], kRtol, kRtol));
-      EXPECT_TRUE(is_near(z.segment<6>(6 * p), ws.z[i], kRtol, kRtol));
-      EXPECT_TRUE(is_near(nu.segment(d, r), ws.nu[i], kRtolInverse, kRtolInverse));
-      EXPECT_TRUE(is_near(alpha.segment<6>(6 * p), ws.alpha[i], kRtolInverse, kRtolInverse));
-      d += r;
-    }
-  });
+  for_each_case(
+      [](const Chain<double>& model, const RandomState& s, const StackedOperators<double>& op) {
+        Workspace<double> ws(model);
+        VecXd qdd(model.nv());
+        aba(model, ws, s.q, s.v, s.u, qdd);
+        const VecXd T = op.joint_permutation * s.u;
+        const VecXd z = op.psi * (op.K * T + op.b + op.P * op.a);
+        const VecXd nu = op.D.inverse() * (T - op.H * z);
+        const VecXd alpha = op.psi.transpose() * (op.H.transpose() * nu + op.a);
+        for (int p = 0, d = 0; p < op.n; ++p) {
+          const int i = storage(op, p);
+          const int r = model.link(i).joint.nv;
+          SCOPED_TRACE("paper link k = " + std::to_string(p + 1));
+          EXPECT_TRUE(is_near(op.a.segment<6>(6 * p), ws.a[i], kRtol, kRtol));
+          EXPECT_TRUE(is_near(z.segment<6>(6 * p), ws.z[i], kRtol, kRtol));
+          EXPECT_TRUE(is_near(nu.segment(d, r), ws.nu[i], kRtolInverse, kRtolInverse));
+          EXPECT_TRUE(is_near(alpha.segment<6>(6 * p), ws.alpha[i], kRtolInverse, kRtolInverse));
+          d += r;
+        }
+      });
 }
 
 // The operators are instantiated for every scalar; float and long double
