@@ -1,4 +1,5 @@
 // soadyn fd | id | mass | minv: evaluate the dynamics row by row on CSV from stdin.
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -81,17 +82,40 @@ std::string header_row(const std::string& prefix, int count) {
   return h + "\n";
 }
 
+// The quaternions of spherical and free joints in q must have unit norm to
+// within kQuaternionTolerance: rejected, not normalised, as the rollout does
+// (docs/robustness.md), so that a typo in a state is an error and not a
+// silently different rotation.
+constexpr double kQuaternionTolerance = 1e-6;
+
+template <typename S>
+void check_unit_quaternions(const Chain<S>& model, const VecX<S>& q) {
+  for (const Link<S>& l : model.links()) {
+    if (l.joint.type != JointType::kSpherical && l.joint.type != JointType::kFree) continue;
+    const int first = l.joint.iq + (l.joint.type == JointType::kFree ? 3 : 0);
+    const double norm = static_cast<double>(q.segment(first, 4).norm());
+    if (!(std::abs(norm - 1.0) <= kQuaternionTolerance)) {
+      char text[64];
+      std::snprintf(text, sizeof text, "%.9g", norm);
+      throw InputError("columns q" + std::to_string(first) + "..q" + std::to_string(first + 3) +
+                       ": the quaternion (w, x, y, z) of joint '" + l.joint_name + "' has norm " + text +
+                       "; unit quaternions are required (|norm - 1| <= 1e-6)");
+    }
+  }
+}
+
 // Runs `eval(row index, inputs…, output)` for every row and prints the result
 // only once every row has succeeded, so a failure never leaves partial output.
-// Errors from a row name its line on stdin.
+// Errors from a row name its line on stdin. inputs[0] is q.
 template <typename S, typename Eval>
-int evaluate_rows(const CsvTable& t, const std::vector<std::vector<int>>& cols,
+int evaluate_rows(const Chain<S>& model, const CsvTable& t, const std::vector<std::vector<int>>& cols,
                   const std::string& header, Eval eval) {
   std::string out = header;
   for (size_t r = 0; r < t.rows.size(); ++r) {
     std::vector<VecX<S>> in;
     for (const std::vector<int>& c : cols) in.push_back(gather<S>(t.rows[r], c));
     try {
+      check_unit_quaternions(model, in[0]);
       append_row(out, eval(in));
     } catch (const std::exception& e) {
       throw InputError("stdin:" + std::to_string(t.line[r]) + ": " + e.what());
@@ -118,7 +142,7 @@ int run_fd(const Chain<double>& model_f64, FdMethod method, const FdReporting& r
   std::string diagnostics;
   int missed = 0;
   size_t row = 0;
-  const int status = evaluate_rows<S>(t, cols, header_row("qdd", model.nv()), [&](const std::vector<VecX<S>>& in) {
+  const int status = evaluate_rows<S>(model, t, cols, header_row("qdd", model.nv()), [&](const std::vector<VecX<S>>& in) {
     const CgResult r = forward_dynamics<S>(method, model, ws, in[0], in[1], in[2], qdd, reporting.options);
     if (is_iterative(method)) {
       missed += r.converged ? 0 : 1;
@@ -145,7 +169,7 @@ int run_id(const Chain<double>& model_f64, bool crb) {
   const CsvTable t = read_csv(std::cin, "stdin");
   const auto cols = locate_columns(t, {{"q", model.nq()}, {"v", model.nv()}, {"qdd", model.nv()}});
   VecX<S> tau(model.nv());
-  return evaluate_rows<S>(t, cols, header_row("tau", model.nv()), [&](const std::vector<VecX<S>>& in) {
+  return evaluate_rows<S>(model, t, cols, header_row("tau", model.nv()), [&](const std::vector<VecX<S>>& in) {
     if (crb) crb_inverse_dynamics(model, ws, in[0], in[1], in[2], tau);
     else rnea(model, ws, in[0], in[1], in[2], tau);
     return tau;
@@ -165,7 +189,7 @@ int run_matrix(const Chain<double>& model_f64, Fill fill) {
     for (int j = 0; j < n; ++j) header += (header.empty() ? "m" : ",m") + std::to_string(i) + "_" + std::to_string(j);
   MatX<S> M(n, n);
   using RowMajor = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  return evaluate_rows<S>(t, cols, header + "\n", [&](const std::vector<VecX<S>>& in) {
+  return evaluate_rows<S>(model, t, cols, header + "\n", [&](const std::vector<VecX<S>>& in) {
     fill(model, ws, in[0], M);
     return Eigen::Map<const VecX<S>>(RowMajor(M).data(), n * n).eval();
   });

@@ -59,14 +59,30 @@ NpyArray read_npy(const std::string& path) {
   if (dict_value(header, "fortran_order", path).find("False") == std::string::npos)
     throw InputError(path + ": .npy array is in Fortran order; save it C-contiguous");
   NpyArray a;
-  std::string dims = dict_value(header, "shape", path);
+  const std::string dims = dict_value(header, "shape", path);
+  if (dims.size() < 2 || dims.front() != '(' || dims.back() != ')')
+    throw InputError(path + ": .npy shape " + dims + " is not a tuple");
   std::stringstream ss(dims.substr(1, dims.size() - 2));
   std::string item;
+  // The element count is checked against the bytes the file holds before
+  // anything is allocated, so a corrupt shape cannot ask for terabytes.
+  const std::size_t item_size = descr == "'<f8'" ? 8 : 4;
+  const auto here = in.tellg();
+  in.seekg(0, std::ios::end);
+  const auto available = static_cast<std::size_t>(in.tellg() - here) / item_size;
+  in.seekg(here);
+  std::size_t n = 1;
   while (std::getline(ss, item, ',')) {
-    if (item.find_first_not_of(' ') == std::string::npos) continue;
-    a.shape.push_back(std::stoull(item));
+    const size_t b = item.find_first_not_of(' '), e = item.find_last_not_of(' ');
+    if (b == std::string::npos) continue;
+    const std::string d = item.substr(b, e - b + 1);
+    if (d.find_first_not_of("0123456789") != std::string::npos || d.size() > 18)
+      throw InputError(path + ": .npy shape " + dims + ": '" + d + "' is not a dimension");
+    a.shape.push_back(std::stoull(d));
+    n = a.shape.back() == 0 ? 0 : n > available / a.shape.back() ? available + 1 : n * a.shape.back();
   }
-  const std::size_t n = std::accumulate(a.shape.begin(), a.shape.end(), std::size_t{1}, std::multiplies<>());
+  if (n > available)
+    throw InputError(path + ": .npy data is shorter than its shape " + shape_text(a.shape));
   a.data.resize(n);
   if (descr == "'<f8'") {
     if (!in.read(reinterpret_cast<char*>(a.data.data()), static_cast<std::streamsize>(n * 8)))

@@ -3,14 +3,13 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
-#include <fstream>
 #include <map>
-#include <sstream>
 #include <vector>
 
 #include <tinyxml2.h>
 
 #include "core/error.hpp"
+#include "io/model_limits.hpp"
 
 namespace soadyn {
 
@@ -187,6 +186,8 @@ Chain<double> parse_urdf(const std::string& xml, const std::string& source) {
   for (const XMLElement* e = robot->FirstChildElement("link"); e; e = e->NextSiblingElement("link")) {
     UrdfLink l = r.link(e);
     if (links.count(l.name)) r.fail(l.line, "duplicate link name '" + l.name + "'");
+    if (links.size() == static_cast<size_t>(kMaxModelLinks))
+      r.fail(l.line, "more than " + std::to_string(kMaxModelLinks) + " <link> elements (the limit on model size)");
     links.emplace(l.name, l);
   }
   if (links.empty()) r.fail(robot->GetLineNum(), "<robot> has no <link>");
@@ -273,12 +274,6 @@ Chain<double> parse_urdf(const std::string& xml, const std::string& source) {
   }
 }
 
-Chain<double> load_urdf(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ModelError(path + ": cannot open the file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_urdf(text.str(), path);
-}
+Chain<double> load_urdf(const std::string& path) { return parse_urdf(read_model_file(path), path); }
 
 }  // namespace soadyn
