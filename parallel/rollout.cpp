@@ -49,6 +49,16 @@ void validate(const Chain<double>& model, int batch, const double* q0, const dou
   for (int f : o.record_frames)
     if (f < 0 || f >= static_cast<int>(model.frames().size()))
       throw InputError("record_frames: no frame with index " + std::to_string(f));
+  // tip-to-base (paper: k = 1 … n) while the links are massless: a joint with
+  // nothing but massless links outboard has D(k) = armature at every
+  // configuration, so every trajectory would fail at its first step.
+  for (int i = model.n_links() - 1; i >= 0 && model.link(i).inertia.mass == 0; --i) {
+    const Link<double>& l = model.link(i);
+    if (model.armature().segment(l.joint.iv, l.joint.nv).minCoeff() > 0) continue;
+    throw NumericalError("joint '" + l.joint_name + "' (link '" + l.name +
+                         "'): only massless links are outboard of it, so its joint inertia D(k) is singular at "
+                         "every configuration; give the links mass or the joint armature");
+  }
   const auto nq = static_cast<std::size_t>(model.nq());
   const auto nv = static_cast<std::size_t>(model.nv());
   for (int b = 0; b < batch; ++b) {
