@@ -30,6 +30,19 @@ void crb_diagonal_preconditioner(const Chain<S>& model, Workspace<S>& ws) {
   }
 }
 
+namespace {
+
+// 𝔐 p by the workspace's product if one is set, else the one-thread CRB product.
+template <typename S>
+void mass_times(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& p, VecOut<S> out) {
+  if (ws.mass_product)
+    ws.mass_product(p, out);
+  else
+    crb_mass_times(model, ws, p, out);
+}
+
+}  // namespace
+
 template <typename S>
 CgResult cg_solve(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& rhs, VecOut<S> qdd,
                   const CgOptions& options) {
@@ -55,7 +68,7 @@ CgResult cg_solve(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& rhs, 
     if (r.norm() <= target) {
       // The updated r_k drifts from T̄ − 𝔐 β̇_k in finite precision: confirm with
       // the true residual, and carry on from it if it misses (residual replacement).
-      crb_mass_times(model, ws, qdd, Mp);
+      mass_times(model, ws, qdd, Mp);
       r = rhs - Mp;
       confirmed = true;
       if (r.norm() <= target) break;
@@ -74,7 +87,7 @@ CgResult cg_solve(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& rhs, 
     const S gamma = k == 1 ? S(0) : rz / rz_previous;
     p = z + gamma * p;
     // 𝔐 p_k in O(N) by the CRB inverse dynamics (Eq. 29), R fixed
-    crb_mass_times(model, ws, p, Mp);
+    mass_times(model, ws, p, Mp);
     const S pMp = p.dot(Mp);
     if (!(pMp > S(0))) break;  // 𝔐 not numerically positive definite along p
     // s_k = z*_{k−1} r_{k−1} / p*_k 𝔐 p_k,  β̇_k = β̇_{k−1} + s_k p_k,  r_k = r_{k−1} − s_k 𝔐 p_k
@@ -86,7 +99,7 @@ CgResult cg_solve(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& rhs, 
     result.iterations = k;
   }
   if (!confirmed) {
-    crb_mass_times(model, ws, qdd, Mp);
+    mass_times(model, ws, qdd, Mp);
     r = rhs - Mp;
   }
   result.residual = static_cast<double>(r.norm() / rhs_norm);

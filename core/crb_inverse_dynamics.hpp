@@ -47,9 +47,11 @@ void crb_acceleration_base_to_tip(const Chain<S>& model, Workspace<S>& ws, const
 
 // Eq. 29b: f(k) = R(k) α(k) + y(k) into ws.f, T(k) = H(k) f(k) + armature·β̇(k).
 // Needs both passes.
+// Links [first, last) only when given (last = −1: to the tip), so two threads
+// can share the work (parallel/two_thread_crb.hpp).
 template <typename S>
 void crb_joint_forces(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& qdd,
-                      VecOut<S> tau);
+                      VecOut<S> tau, int first = 0, int last = -1);
 
 // T = 𝔐 p for a workspace whose ws.X, ws.H (update_joint_frames) and ws.R
 // (composite_inertias) are current: the two passes with kExclude, then

@@ -4,6 +4,7 @@
 // reuse their storage).
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -45,6 +46,9 @@ struct Workspace {
   // Joint-space vectors of the O(N²) methods: a unit acceleration e_c (the
   // mass-matrix columns of Eq. 23) and the CG iterates r, z, p, 𝔐 p.
   VecX<S> unit, cg_r, cg_z, cg_p, cg_Mp;
+  // When set, CG takes its products 𝔐 p from here instead of the one-thread
+  // crb_mass_times (the two-thread CRB product of parallel/two_thread_crb.hpp).
+  std::function<void(const VecIn<S>& p, VecOut<S> out)> mass_product;
   // The triangular factor [I + HφK] (Lemma 4) and 𝔐⁻¹ (Lemma 6).
   MatX<S> factor, mass_matrix_inverse;
 };

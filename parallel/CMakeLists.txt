@@ -8,7 +8,8 @@ add_library(soadyn_parallel
   for_each_block.cpp
   reference_dynamics.cpp
   rollout.cpp
-  simd_dynamics.cpp)
+  simd_dynamics.cpp
+  two_thread_crb.cpp)
 add_library(soadyn::parallel ALIAS soadyn_parallel)
 target_link_libraries(soadyn_parallel PUBLIC soadyn::core PRIVATE soadyn::simd soadyn_warnings)
 if(TBB_FOUND)
