@@ -26,6 +26,16 @@ struct Value {
   std::vector<Value> array;
   std::vector<std::pair<std::string, Value>> object;  // in file order, keys unique
 
+  // Declared here and defaulted in json.cpp, where Value is complete: clang
+  // with libstdc++ rejects the implicit ones (std::pair<…, Value> of an
+  // incomplete type).
+  Value() = default;
+  Value(const Value&);
+  Value(Value&&) noexcept;
+  Value& operator=(const Value&);
+  Value& operator=(Value&&) noexcept;
+  ~Value();
+
   // The member called `key` of an object, or nullptr.
   const Value* find(std::string_view key) const;
 };
