@@ -58,8 +58,9 @@ class ChainFileReader {
     const Value& links = member(root, "links", Value::Type::kArray, "the chain");
     if (links.array.empty()) fail(links, "\"links\" is empty: a chain needs at least one link");
     if (links.array.size() > static_cast<size_t>(kMaxModelLinks))
-      fail(links, "\"links\" has " + std::to_string(links.array.size()) + " entries, more than the limit of " +
-                      std::to_string(kMaxModelLinks) + " on model size");
+      fail(links, "\"links\" has " + std::to_string(links.array.size()) +
+                      " entries, more than the limit of " + std::to_string(kMaxModelLinks) +
+                      " on model size");
     std::map<std::string, int> link_index;
     std::set<std::string> joint_names;
     for (const Value& l : links.array) add_link(builder, l, link_index, joint_names);
