@@ -1,0 +1,71 @@
+// Batched forward and inverse dynamics on SIMD lanes: one model, B states.
+//
+//   BatchModel<S>      constants precomputed once from a Chain<double> (simd/batch_model.hpp)
+//   BatchWorkspace<S>  per-thread scratch, sized once; the calls allocate nothing
+//   batch_aba          β̇ = 𝔐⁻¹ (T − 𝔆) by the AB algorithm (Eq. 45, 46, 61)
+//   batch_rnea         T = 𝔐 β̇ + 𝔆 by Newton–Euler (Eq. 17)
+//   aba, rnea          one state through the one-lane kernel (lowest latency)
+//
+// S is double or float. Inputs and outputs are SoA views (simd/layout.hpp):
+// q has nq rows, v, tau, qdd nv rows, all with the same batch B. Results match
+// core/aba.hpp and core/rnea.hpp (same equations, gravity as the base
+// acceleration, armature in D(k) and in T) to rounding: the kernels use other
+// frames and fused multiply-adds (simd/README.md gives measured bounds).
+//
+// Unlike core/, inputs are not checked for finiteness: lanes are independent,
+// and a NaN in one state's input gives NaN in that state's output only. A
+// joint inertia D(k) ≤ 0 in any state throws NumericalError naming the joint.
+// Sizes are checked (InputError). `isa` defaults to active_isa().
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <type_traits>
+
+#include "core/spatial.hpp"
+#include "simd/batch_model.hpp"
+#include "simd/isa.hpp"
+#include "simd/layout.hpp"
+
+namespace soadyn::simd {
+
+template <typename S>
+class BatchWorkspace {
+ public:
+  explicit BatchWorkspace(const BatchModel<S>& model);
+  std::size_t bytes() const { return bytes_; }
+  void* scratch() { return data_.get(); }
+
+ private:
+  struct AlignedDelete {
+    void operator()(std::byte* p) const;
+  };
+  std::size_t bytes_;
+  std::unique_ptr<std::byte[], AlignedDelete> data_;
+};
+
+// View arguments in non-deduced form: S comes from the model, so SoaBatch and
+// writable views convert.
+template <typename S>
+using SoaIn = std::type_identity_t<SoaConstView<S>>;
+template <typename S>
+using SoaOut = std::type_identity_t<SoaView<S>>;
+
+template <typename S>
+void batch_aba(const BatchModel<S>& model, BatchWorkspace<S>& ws, SoaIn<S> q, SoaIn<S> v,
+               SoaIn<S> tau, SoaOut<S> qdd, Isa isa = active_isa());
+
+template <typename S>
+void batch_rnea(const BatchModel<S>& model, BatchWorkspace<S>& ws, SoaIn<S> q, SoaIn<S> v,
+                SoaIn<S> qdd, SoaOut<S> tau, Isa isa = active_isa());
+
+// One state (q: nq, v, tau, qdd: nv) through the one-lane kernel compiled for `isa`.
+template <typename S>
+void aba(const BatchModel<S>& model, BatchWorkspace<S>& ws, const VecIn<S>& q, const VecIn<S>& v,
+         const VecIn<S>& tau, VecOut<S> qdd, Isa isa = active_isa());
+
+template <typename S>
+void rnea(const BatchModel<S>& model, BatchWorkspace<S>& ws, const VecIn<S>& q, const VecIn<S>& v,
+          const VecIn<S>& qdd, VecOut<S> tau, Isa isa = active_isa());
+
+}  // namespace soadyn::simd

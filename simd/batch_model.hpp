@@ -1,0 +1,67 @@
+// The constant table the SIMD kernels read, precomputed once per model.
+//
+// BatchModel<S> (S = double or float) is built from a Chain<double>; every
+// constant is computed in double and rounded to S once. It re-expresses the
+// chain in frames that make the kernels cheap (the outputs β̇ and T are joint
+// coordinates, so they do not depend on this choice):
+//
+//  * each link frame is rotated about its joint origin so that the axis of a
+//    revolute, prismatic or cylindrical joint (the second axis of a universal
+//    joint) is z: H*(k) = e_z or [0; e_z];
+//  * the tree rotation into such a link is factored as Rz(α) Rx(β) Rz(γ);
+//    Rz(α) is moved into the parent's frame (the parent's joint angle gains
+//    the offset α, or gravity is rotated for the first link), and Rz(γ) into
+//    the link's own joint angle. A revolute or prismatic link whose parent
+//    allows this is "fast": φ(k+1, k) is R = Rx(β) Rz(θ + offset) with a
+//    constant offset p, applied as two plane rotations;
+//  * spherical, planar and free joints keep their frames (their velocity
+//    coordinates are components in the child frame) and, with the links
+//    after them, use the general path (full rotation, dense H*(k)).
+//
+// A BatchModel is immutable and may be shared by threads; each thread needs
+// its own BatchWorkspace (simd/batch_dynamics.hpp).
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "core/chain.hpp"
+#include "simd/kernel_model.hpp"
+
+namespace soadyn::simd {
+
+template <typename S>
+class BatchModel {
+ public:
+  explicit BatchModel(const Chain<double>& chain);
+
+  const std::string& name() const { return name_; }
+  int n_links() const { return static_cast<int>(links_.size()); }
+  int nq() const { return nq_; }
+  int nv() const { return nv_; }
+  // Number of links on the fast path (1-DOF joint, Rx(β) Rz(θ) transform).
+  int fast_links() const;
+
+  // The table handed to the kernels (points into this model).
+  KernelModel<S> kernel_model() const;
+  // Bytes of scratch one kernel call needs, for any lane width up to 64 bytes.
+  std::size_t scratch_bytes() const;
+  // Names used in error messages.
+  const std::string& joint_name(int link) const { return joint_names_[static_cast<std::size_t>(link)]; }
+  const std::string& link_name(int link) const { return link_names_[static_cast<std::size_t>(link)]; }
+
+ private:
+  std::string name_;
+  int nq_ = 0;
+  int nv_ = 0;
+  std::vector<LinkConstants<S>> links_;
+  S gravity_[3] = {0, 0, 0};
+  int record_slots_ = 0;
+  std::vector<std::string> joint_names_, link_names_;
+};
+
+extern template class BatchModel<float>;
+extern template class BatchModel<double>;
+
+}  // namespace soadyn::simd

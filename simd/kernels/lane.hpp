@@ -1,0 +1,90 @@
+// Lane types of the SIMD kernels and the few operations the kernels need
+// beyond + − × ÷ (which every lane type overloads).
+//
+// A lane type T holds W values of one scalar S, one per batch state:
+//   S itself (W = 1), simd::Emulated<S, W> (simd/emulated.hpp, tests) and
+//   xsimd::batch<S, A> (the per-ISA translation units).
+// LaneOps<T> gives W, the scalar type, unaligned load / store of W
+// consecutive scalars, sin and cos, sqrt and a horizontal "any lane ≤ 0".
+//
+// Everything here lives in soadyn::simd::SOADYN_SIMD_NS, a namespace the
+// including translation unit names (isa_avx512, isa_sse2, …): each ISA's
+// instantiations get their own symbols, so code compiled with different
+// instruction-set flags is never merged by the linker (simd/README.md).
+#pragma once
+
+#ifndef SOADYN_SIMD_NS
+#error "define SOADYN_SIMD_NS (this translation unit's kernel namespace) before including simd/kernels/"
+#endif
+
+// The kernels' small helpers are forced inline: the per-link pipeline only
+// keeps its 21-number inertias in registers if nothing in it is a call.
+#ifndef SOADYN_SIMD_INLINE
+#define SOADYN_SIMD_INLINE [[gnu::always_inline]] inline
+#endif
+// Fully unrolls a loop over 3 or 6 components, so that component indices are
+// constants and the small arrays live in registers.
+#define SOADYN_SIMD_UNROLL _Pragma("GCC unroll 6")
+
+namespace soadyn::simd::SOADYN_SIMD_NS {
+
+// The primary template forwards to static members of T (the emulated type).
+template <typename T>
+struct LaneOps {
+  using Scalar = typename T::Scalar;
+  static constexpr int kWidth = T::kWidth;
+  static T load(const Scalar* p) { return T::load(p); }
+  static void store(Scalar* p, const T& x) { x.store(p); }
+  static void sincos(const T& x, T& s, T& c) { T::sincos(x, s, c); }
+  static T sqrt(const T& x) { return T::sqrt(x); }
+  static bool any_nonpositive(const T& x) { return T::any_nonpositive(x); }
+};
+
+// One lane: the kernels instantiated for plain S serve single-state calls.
+template <>
+struct LaneOps<double> {
+  using Scalar = double;
+  static constexpr int kWidth = 1;
+  static double load(const double* p) { return *p; }
+  static void store(double* p, double x) { *p = x; }
+  static void sincos(double x, double& s, double& c) { __builtin_sincos(x, &s, &c); }
+  static double sqrt(double x) { return __builtin_sqrt(x); }
+  static bool any_nonpositive(double x) { return x <= 0.0; }
+};
+
+template <>
+struct LaneOps<float> {
+  using Scalar = float;
+  static constexpr int kWidth = 1;
+  static float load(const float* p) { return *p; }
+  static void store(float* p, float x) { *p = x; }
+  static void sincos(float x, float& s, float& c) { __builtin_sincosf(x, &s, &c); }
+  static float sqrt(float x) { return __builtin_sqrtf(x); }
+  static bool any_nonpositive(float x) { return x <= 0.0f; }
+};
+
+#ifdef XSIMD_VERSION_MAJOR
+// xsimd batches (the including unit has renamed xsimd to its own namespace).
+template <typename S, typename A>
+struct LaneOps<xsimd::batch<S, A>> {
+  using B = xsimd::batch<S, A>;
+  using Scalar = S;
+  static constexpr int kWidth = static_cast<int>(B::size);
+  static B load(const S* p) { return B::load_unaligned(p); }
+  static void store(S* p, const B& x) { x.store_unaligned(p); }
+  static void sincos(const B& x, B& s, B& c) {
+    const auto sc = xsimd::sincos(x);
+    s = sc.first;
+    c = sc.second;
+  }
+  static B sqrt(const B& x) { return xsimd::sqrt(x); }
+  static bool any_nonpositive(const B& x) { return xsimd::any(x <= B(S(0))); }
+};
+#endif
+
+template <typename T>
+using ScalarOf = typename LaneOps<T>::Scalar;
+template <typename T>
+inline constexpr int kLaneWidth = LaneOps<T>::kWidth;
+
+}  // namespace soadyn::simd::SOADYN_SIMD_NS
