@@ -10,6 +10,7 @@
 #include "core/error.hpp"
 #include "core/forward_dynamics.hpp"
 #include "core/mass_matrix.hpp"
+#include "core/method_choice.hpp"
 #include "core/minv.hpp"
 #include "core/rnea.hpp"
 #include "io/csv.hpp"
@@ -133,17 +134,21 @@ struct FdReporting {
 };
 
 template <typename S>
-int run_fd(const Chain<double>& model_f64, FdMethod method, const FdReporting& reporting) {
+int run_fd(const Chain<double>& model_f64, FdMethod method, const FdReporting& reporting, const CsvTable& t) {
   const Chain<S> model = model_f64.cast<S>();
   Workspace<S> ws(model);
-  const CsvTable t = read_csv(std::cin, "stdin");
   const auto cols = locate_columns(t, {{"q", model.nq()}, {"v", model.nv()}, {"tau", model.nv()}});
   VecX<S> qdd(model.nv());
   std::string diagnostics;
   int missed = 0;
   size_t row = 0;
   const int status = evaluate_rows<S>(model, t, cols, header_row("qdd", model.nv()), [&](const std::vector<VecX<S>>& in) {
-    const CgResult r = forward_dynamics<S>(method, model, ws, in[0], in[1], in[2], qdd, reporting.options);
+    // A failed row (core/fd_status.hpp) throws; evaluate_rows names its line.
+    const FdStatus st = forward_dynamics_checked<S>(method, model, ws, in[0], in[1], in[2], qdd, reporting.options);
+    if (!st.ok())
+      throw NumericalError(std::string(fd_method_name(method)) + " failed (" + std::string(fd_failure_name(st.kind)) +
+                           "): " + st.detail);
+    const CgResult& r = st.cg;
     if (is_iterative(method)) {
       missed += r.converged ? 0 : 1;
       char line[160];
@@ -211,15 +216,38 @@ int run_minv(const Chain<double>& model_f64) {
 
 }  // namespace
 
+// --method auto / --precision auto: choose_method (core/method_choice.hpp)
+// on the conditioning estimate of the rows' configurations; --tol is then the
+// target relative error of qdd (default 1e-6), --explain prints the choice.
 int cmd_fd(const Args& args) {
-  const FdMethod method = parse_fd_method(args.get("method", "aba"));
+  const bool auto_method = args.get("method", "aba") == "auto";
+  const bool auto_precision = args.get("precision", "f64") == "auto";
   FdReporting reporting;
   reporting.options.cg_tolerance = args.real("tol", 0.0);
   if (reporting.options.cg_tolerance < 0) throw UsageError("--tol must be non-negative (0 selects the default)");
   reporting.options.cg_max_iterations = static_cast<int>(args.integer("max-iter", 0, 0));
   reporting.verbose = args.has("verbose");
   const Chain<double> model = load_model_option(args);
-  return use_float(args) ? run_fd<float>(model, method, reporting) : run_fd<double>(model, method, reporting);
+  const CsvTable t = read_csv(std::cin, "stdin");
+  FdMethod method = auto_method ? FdMethod::kAba : parse_fd_method(args.get("method", "aba"));
+  bool f32 = !auto_precision && use_float(args);
+  if (auto_method || auto_precision) {
+    const double tol = reporting.options.cg_tolerance > 0 ? reporting.options.cg_tolerance : 1e-6;
+    const auto cols = locate_columns(t, {{"q", model.nq()}, {"v", model.nv()}, {"tau", model.nv()}});
+    std::vector<VecX<double>> qs;
+    for (const std::vector<double>& row : t.rows) qs.push_back(gather<double>(row, cols[0]));
+    const MethodChoice choice = choose_method(model, joint_inertia_ratio(model, qs), tol, auto_precision || f32);
+    if (auto_method) method = choice.method;
+    if (auto_precision) f32 = choice.precision == ChoicePrecision::kF32;
+    if (auto_method) reporting.options.cg_tolerance = 0;  // tol was the accuracy target
+    if (args.has("explain")) std::fprintf(stderr, "soadyn: %s\n", choice.explanation.c_str());
+    else if (!choice.meets_tolerance)
+      std::fprintf(stderr, "soadyn: warning: no measured method meets --tol %.3g on this model (see --explain)\n", tol);
+  } else if (args.has("explain")) {
+    std::fprintf(stderr, "soadyn: %s in %s as requested (--method auto chooses)\n",
+                 std::string(fd_method_name(method)).c_str(), f32 ? "f32" : "f64");
+  }
+  return f32 ? run_fd<float>(model, method, reporting, t) : run_fd<double>(model, method, reporting, t);
 }
 
 int cmd_id(const Args& args) {

@@ -15,3 +15,18 @@ foreach(src ${bench_sources})
     set_tests_properties(${name}_smoke PROPERTIES LABELS bench_smoke TIMEOUT 300)
   endif()
 endforeach()
+
+# Speed against accuracy and the stability map (docs/accuracy.md): a plain
+# program writing CSV for bench/plot_accuracy.py, not a Google Benchmark.
+add_executable(accuracy_speed accuracy_speed.cpp)
+target_link_libraries(accuracy_speed PRIVATE soadyn::core soadyn::io soadyn::parallel soadyn_warnings)
+target_compile_definitions(accuracy_speed PRIVATE SOADYN_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+if(TARGET soadyn_simd)
+  target_link_libraries(accuracy_speed PRIVATE soadyn::simd)
+  target_compile_definitions(accuracy_speed PRIVATE SOADYN_HAVE_SIMD)
+endif()
+if(SOADYN_BUILD_TESTS)
+  add_test(NAME accuracy_speed_smoke
+           COMMAND accuracy_speed --quick --out ${CMAKE_CURRENT_BINARY_DIR}/accuracy_smoke)
+  set_tests_properties(accuracy_speed_smoke PROPERTIES LABELS bench_smoke TIMEOUT 300)
+endif()

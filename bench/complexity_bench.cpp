@@ -14,12 +14,12 @@
 //
 // The ctest smoke run passes a tiny --benchmark_min_time; then only n ≤ 16 is
 // registered so it stays fast.
+#include <benchmark/benchmark.h>
+
 #include <cstdlib>
 #include <map>
 #include <memory>
 #include <string>
-
-#include <benchmark/benchmark.h>
 
 #include "core/forward_dynamics.hpp"
 #include "core/random_chain.hpp"
@@ -46,7 +46,8 @@ Fixture& fixture(const std::string& key) {
       o.n_links = std::stoi(key.substr(6));
       f = std::make_unique<Fixture>(random_chain(o));
     } else {
-      f = std::make_unique<Fixture>(load_model(std::string(SOADYN_MODELS_DIR) + "/" + key + ".urdf"));
+      f = std::make_unique<Fixture>(
+          load_model(std::string(SOADYN_MODELS_DIR) + "/" + key + ".urdf"));
     }
   }
   return *f;
@@ -86,17 +87,16 @@ void register_all(bool smoke) {
     for (const char* arm : {"panda", "ur5"}) {
       Fixture& f = fixture(arm);
       const int to_tol = iterations_to_tolerance(method, f);
-      benchmark::RegisterBenchmark((prefix + arm).c_str(), [method, &f, to_tol](benchmark::State& st) {
-        BM_Fd_Reference(st, method, f, to_tol);
-      });
+      benchmark::RegisterBenchmark(
+          (prefix + arm).c_str(),
+          [method, &f, to_tol](benchmark::State& st) { BM_Fd_Reference(st, method, f, to_tol); });
     }
     for (int n = 8; n <= (smoke ? 16 : 1024); n *= 2) {
       Fixture& f = fixture("random" + std::to_string(n));
       const int to_tol = iterations_to_tolerance(method, f);
-      benchmark::RegisterBenchmark((prefix + "n:" + std::to_string(n)).c_str(),
-                                   [method, &f, to_tol](benchmark::State& st) {
-                                     BM_Fd_Reference(st, method, f, to_tol);
-                                   });
+      benchmark::RegisterBenchmark(
+          (prefix + "n:" + std::to_string(n)).c_str(),
+          [method, &f, to_tol](benchmark::State& st) { BM_Fd_Reference(st, method, f, to_tol); });
     }
   }
 }

@@ -6,11 +6,13 @@ add_library(soadyn_core
   cholesky_fd.cpp
   crb_inverse_dynamics.cpp
   crba.cpp
+  fd_status.cpp
   forward_dynamics.cpp
   innovations.cpp
   joint.cpp
   kinematics.cpp
   mass_matrix.cpp
+  method_choice.cpp
   minv.cpp
   operators.cpp
   random_chain.cpp

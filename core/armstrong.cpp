@@ -85,8 +85,8 @@ void armstrong_fd(const Chain<S>& model, Workspace<S>& ws, ArmstrongWorkspace<S>
   }
 }
 
-#define SOADYN_INSTANTIATE(S)                                                                  \
-  template void armstrong_fd(const Chain<S>&, Workspace<S>&, ArmstrongWorkspace<S>&,           \
+#define SOADYN_INSTANTIATE(S)                                                        \
+  template void armstrong_fd(const Chain<S>&, Workspace<S>&, ArmstrongWorkspace<S>&, \
                              const VecIn<S>&, const VecIn<S>&, const VecIn<S>&, VecOut<S>);
 SOADYN_INSTANTIATE(float)
 SOADYN_INSTANTIATE(double)

@@ -42,8 +42,8 @@ struct CgOptions {
 };
 
 struct CgResult {
-  int iterations = 0;    // CG steps, one 𝔐 p each (the true-residual checks not counted)
-  double residual = 0;   // true relative residual of the returned β̇
+  int iterations = 0;   // CG steps, one 𝔐 p each (the true-residual checks not counted)
+  double residual = 0;  // true relative residual of the returned β̇
   bool converged = true;
 };
 

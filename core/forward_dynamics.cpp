@@ -1,5 +1,8 @@
 #include "core/forward_dynamics.hpp"
 
+#include <cstdio>
+#include <utility>
+
 #include "core/aba.hpp"
 #include "core/cholesky_fd.hpp"
 #include "core/error.hpp"
@@ -88,10 +91,56 @@ CgResult forward_dynamics(FdMethod method, const Chain<S>& model, Workspace<S>& 
   return {};
 }
 
+template <typename S>
+FdStatus forward_dynamics_checked(FdMethod method, const Chain<S>& model, Workspace<S>& ws,
+                                  const VecIn<S>& q, const VecIn<S>& v, const VecIn<S>& tau,
+                                  VecOut<S> qdd, const FdOptions& options) {
+  check_size(q.size(), model.nq(), "q");
+  check_size(v.size(), model.nv(), "v");
+  check_size(tau.size(), model.nv(), "tau");
+  check_size(qdd.size(), model.nv(), "qdd");
+  FdStatus status;
+  for (const auto& [x, what] : {std::pair{&q, "q"}, std::pair{&v, "v"}, std::pair{&tau, "tau"}}) {
+    if (!x->allFinite()) {
+      status.kind = FdFailure::kNonFinite;
+      status.detail = std::string("input ") + what + " is not finite";
+      return status;
+    }
+  }
+  status = check_joint_inertias(model, ws, q);
+  if (!status.ok()) return status;
+  try {
+    status.cg = forward_dynamics(method, model, ws, q, v, tau, qdd, options);
+  } catch (const NumericalError& e) {
+    const bool dense = method == FdMethod::kCholesky || method == FdMethod::kCholeskyDirect ||
+                       method == FdMethod::kCholeskySymmetric;
+    status.kind = dense ? FdFailure::kCholeskyBreakdown : FdFailure::kTinyJointInertia;
+    status.detail = e.what();
+    return status;
+  }
+  if (!status.cg.converged) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "%s reached relative residual %.3g after %d iterations (tolerance %.3g)",
+                  std::string(fd_method_name(method)).c_str(), status.cg.residual, status.cg.iterations,
+                  options.cg_tolerance > 0 ? options.cg_tolerance : default_cg_tolerance<S>());
+    status.kind = FdFailure::kCgNotConverged;
+    status.detail = buf;
+    return status;
+  }
+  if (!qdd.allFinite()) {
+    status.kind = FdFailure::kNonFinite;
+    status.detail = "output qdd is not finite";
+  }
+  return status;
+}
+
 #define SOADYN_INSTANTIATE(S)                                                                    \
   template CgResult forward_dynamics(FdMethod, const Chain<S>&, Workspace<S>&, const VecIn<S>&,  \
                                      const VecIn<S>&, const VecIn<S>&, VecOut<S>,                \
-                                     const FdOptions&);
+                                     const FdOptions&);                                          \
+  template FdStatus forward_dynamics_checked(FdMethod, const Chain<S>&, Workspace<S>&,           \
+                                             const VecIn<S>&, const VecIn<S>&, const VecIn<S>&,  \
+                                             VecOut<S>, const FdOptions&);
 SOADYN_INSTANTIATE(float)
 SOADYN_INSTANTIATE(double)
 SOADYN_INSTANTIATE(long double)

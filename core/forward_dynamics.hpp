@@ -8,6 +8,7 @@
 
 #include "core/cg_fd.hpp"
 #include "core/chain.hpp"
+#include "core/fd_status.hpp"
 #include "core/workspace.hpp"
 
 namespace soadyn {
@@ -45,5 +46,17 @@ template <typename S>
 CgResult forward_dynamics(FdMethod method, const Chain<S>& model, Workspace<S>& ws,
                           const VecIn<S>& q, const VecIn<S>& v, const VecIn<S>& tau,
                           VecOut<S> qdd, const FdOptions& options = {});
+
+// forward_dynamics with run-time failure detection (core/fd_status.hpp):
+// never throws for numerical trouble, returns the first failure found —
+// non-finite input, a tiny or indefinite D(k) (checked for every method:
+// 𝔐 is as ill-conditioned as its D(k) are, whichever method factors it),
+// Cholesky breakdown, CG not converged, non-finite qdd. Costs one extra
+// articulated-body and composite-inertia sweep, O(n). Sizes are still
+// checked by throwing InputError.
+template <typename S>
+FdStatus forward_dynamics_checked(FdMethod method, const Chain<S>& model, Workspace<S>& ws,
+                                  const VecIn<S>& q, const VecIn<S>& v, const VecIn<S>& tau,
+                                  VecOut<S> qdd, const FdOptions& options = {});
 
 }  // namespace soadyn

@@ -61,7 +61,8 @@ void innovations_solve(const Chain<S>& model, const Workspace<S>& ws, const VecI
   for (int i = n - 1; i >= 0; --i) {
     const Joint<S>& j = model.link(i).joint;
     const int outboard = j.iv + j.nv;
-    qdd.segment(j.iv, j.nv).noalias() -= L.block(j.iv, outboard, j.nv, nv - outboard) * qdd.tail(nv - outboard);
+    qdd.segment(j.iv, j.nv).noalias() -=
+        L.block(j.iv, outboard, j.nv, nv - outboard) * qdd.tail(nv - outboard);
   }
   // x = D⁻¹ w
   for (int i = 0; i < n; ++i) {
@@ -78,8 +79,8 @@ void innovations_solve(const Chain<S>& model, const Workspace<S>& ws, const VecI
 }
 
 template <typename S>
-void innovations_fd(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q,
-                    const VecIn<S>& v, const VecIn<S>& tau, VecOut<S> qdd) {
+void innovations_fd(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q, const VecIn<S>& v,
+                    const VecIn<S>& tau, VecOut<S> qdd) {
   check_vector<S>(tau, model.nv(), "tau");
   check_size(qdd.size(), model.nv(), "qdd");
   // T̄ = T − 𝔆 (𝔆 with gravity: Newton–Euler with β̇ = 0)
@@ -92,13 +93,13 @@ void innovations_fd(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q,
   innovations_solve(model, ws, ws.bias, qdd);
 }
 
-#define SOADYN_INSTANTIATE(S)                                                                   \
-  template void articulated_body_inertias(const Chain<S>&, Workspace<S>&);                      \
-  template void innovations_factor(const Chain<S>&, const Workspace<S>&, MatOut<S>);            \
-  template void innovations_solve(const Chain<S>&, const Workspace<S>&, const VecIn<S>&,        \
-                                  VecOut<S>);                                                   \
-  template void innovations_fd(const Chain<S>&, Workspace<S>&, const VecIn<S>&,                 \
-                               const VecIn<S>&, const VecIn<S>&, VecOut<S>);
+#define SOADYN_INSTANTIATE(S)                                                                    \
+  template void articulated_body_inertias(const Chain<S>&, Workspace<S>&);                       \
+  template void innovations_factor(const Chain<S>&, const Workspace<S>&, MatOut<S>);             \
+  template void innovations_solve(const Chain<S>&, const Workspace<S>&, const VecIn<S>&,         \
+                                  VecOut<S>);                                                    \
+  template void innovations_fd(const Chain<S>&, Workspace<S>&, const VecIn<S>&, const VecIn<S>&, \
+                               const VecIn<S>&, VecOut<S>);
 SOADYN_INSTANTIATE(float)
 SOADYN_INSTANTIATE(double)
 SOADYN_INSTANTIATE(long double)

@@ -46,7 +46,7 @@ void innovations_solve(const Chain<S>& model, const Workspace<S>& ws, const VecI
 // Eq. 45, the factor into ws.factor, innovations_solve. O(𝔑²); allocates
 // nothing. q: nq, v: nv, tau: nv; qdd: nv (output).
 template <typename S>
-void innovations_fd(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q,
-                    const VecIn<S>& v, const VecIn<S>& tau, VecOut<S> qdd);
+void innovations_fd(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q, const VecIn<S>& v,
+                    const VecIn<S>& tau, VecOut<S> qdd);
 
 }  // namespace soadyn

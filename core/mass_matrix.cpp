@@ -20,8 +20,8 @@ void check_mass_matrix_shape(const Chain<S>& model, const MatOut<S>& mass_matrix
 }  // namespace
 
 template <typename S>
-void rest_inverse_dynamics(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& qdd,
-                           int first, VecOut<S> tau) {
+void rest_inverse_dynamics(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& qdd, int first,
+                           VecOut<S> tau) {
   const int n = model.n_links();
   // base-to-tip (paper: k = n − first … 1), Eq. 17a with a(k) = 0
   Vec6<S> alpha_parent = Vec6<S>::Zero();  // the sub-chain's base is at rest
@@ -38,8 +38,9 @@ void rest_inverse_dynamics(const Chain<S>& model, Workspace<S>& ws, const VecIn<
     ws.f[i] = model.link(i).M * ws.alpha[i];
     if (i + 1 < n) ws.f[i] += ws.X[i + 1].force_to_parent(ws.f[i + 1]);
     // T̄(k) = H(k) f(k) + armature·β̇(k)
-    tau.segment(j.iv, j.nv) = ws.H[i].transpose() * ws.f[i] +
-                              model.armature().segment(j.iv, j.nv).cwiseProduct(qdd.segment(j.iv, j.nv));
+    tau.segment(j.iv, j.nv) =
+        ws.H[i].transpose() * ws.f[i] +
+        model.armature().segment(j.iv, j.nv).cwiseProduct(qdd.segment(j.iv, j.nv));
   }
 }
 
@@ -112,13 +113,12 @@ void compute_mass_matrix(MassMatrixMethod method, const Chain<S>& model, Workspa
   }
 }
 
-#define SOADYN_INSTANTIATE(S)                                                                  \
-  template void rest_inverse_dynamics(const Chain<S>&, Workspace<S>&, const VecIn<S>&, int,    \
-                                      VecOut<S>);                                              \
-  template void mass_matrix_direct(const Chain<S>&, Workspace<S>&, const VecIn<S>&, MatOut<S>); \
-  template void mass_matrix_symmetric(const Chain<S>&, Workspace<S>&, const VecIn<S>&,         \
-                                      MatOut<S>);                                              \
-  template void compute_mass_matrix(MassMatrixMethod, const Chain<S>&, Workspace<S>&,           \
+#define SOADYN_INSTANTIATE(S)                                                                      \
+  template void rest_inverse_dynamics(const Chain<S>&, Workspace<S>&, const VecIn<S>&, int,        \
+                                      VecOut<S>);                                                  \
+  template void mass_matrix_direct(const Chain<S>&, Workspace<S>&, const VecIn<S>&, MatOut<S>);    \
+  template void mass_matrix_symmetric(const Chain<S>&, Workspace<S>&, const VecIn<S>&, MatOut<S>); \
+  template void compute_mass_matrix(MassMatrixMethod, const Chain<S>&, Workspace<S>&,              \
                                     const VecIn<S>&, MatOut<S>);
 SOADYN_INSTANTIATE(float)
 SOADYN_INSTANTIATE(double)

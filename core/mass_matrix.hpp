@@ -32,8 +32,8 @@ namespace soadyn {
 // still: α at the sub-chain's base is 0. Writes tau's entries of the sub-chain's
 // joints only, and ws.alpha, ws.f. Needs update_joint_frames first. O(n − first).
 template <typename S>
-void rest_inverse_dynamics(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& qdd,
-                           int first, VecOut<S> tau);
+void rest_inverse_dynamics(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& qdd, int first,
+                           VecOut<S> tau);
 
 // Eq. 23: column c of 𝔐 is rest_inverse_dynamics(e_c) over the whole chain.
 template <typename S>

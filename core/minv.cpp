@@ -103,11 +103,10 @@ void minv_fd(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q, const V
   qdd.noalias() = ws.mass_matrix_inverse * ws.bias;
 }
 
-#define SOADYN_INSTANTIATE(S)                                                                  \
-  template void inverse_innovations_factor(const Chain<S>&, const Workspace<S>&, MatOut<S>);   \
-  template void mass_matrix_inverse(const Chain<S>&, Workspace<S>&, const VecIn<S>&,          \
-                                    MatOut<S>);                                                \
-  template void minv_fd(const Chain<S>&, Workspace<S>&, const VecIn<S>&, const VecIn<S>&,     \
+#define SOADYN_INSTANTIATE(S)                                                                    \
+  template void inverse_innovations_factor(const Chain<S>&, const Workspace<S>&, MatOut<S>);     \
+  template void mass_matrix_inverse(const Chain<S>&, Workspace<S>&, const VecIn<S>&, MatOut<S>); \
+  template void minv_fd(const Chain<S>&, Workspace<S>&, const VecIn<S>&, const VecIn<S>&,        \
                         const VecIn<S>&, VecOut<S>);
 SOADYN_INSTANTIATE(float)
 SOADYN_INSTANTIATE(double)

@@ -1,6 +1,6 @@
 # GoogleTest suites, one executable per source folder (tests/<folder>/*_test.cpp
 # are globbed, so adding a test is adding a file). ctest labels: unit, simd,
-# parallel, slow, bench_smoke, python.
+# parallel, slow, bench_smoke, python, mpi.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -32,6 +32,9 @@ if(TARGET soadyn_simd)
   soadyn_test_suite(soadyn_simd_tests FOLDER simd LABEL simd LIBS soadyn::simd)
 endif()
 soadyn_test_suite(soadyn_parallel_tests FOLDER parallel LABEL parallel LIBS soadyn::parallel)
+if(SOADYN_MPI)
+  add_subdirectory(mpi)
+endif()
 if(TARGET soadyn_apps_tests)
   add_dependencies(soadyn_apps_tests soadyn)
 endif()

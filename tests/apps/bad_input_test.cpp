@@ -231,7 +231,7 @@ TEST(BadInput, NearlyUnitQuaternionIsAccepted) {
 TEST(BadInput, SingularJointInertia) {
   const std::string in = "q0,q1,v0,v1,tau0,tau1\n0,0,0,0,0,0\n";
   const std::string message =
-      "stdin:2: joint 'wrist' (link 'tip'): joint inertia D(k) = H P H* is not positive definite";
+      "joint 'wrist' (link 'tip'): joint inertia D(k) = H P H* is not positive definite";
   run_table({
       {"URDF, f64", "fd --model '" + bad("massless_tip.urdf") + "'", in, 1, message},
       {"URDF, f32", "fd --precision f32 --model '" + bad("massless_tip.urdf") + "'", in, 1, message},

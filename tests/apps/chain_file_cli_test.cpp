@@ -1,6 +1,8 @@
 // The `soadyn` command line (SOADYN_CLI) on chain files: `info` and `fd` on
 // the bundled models/humanoid_arm.json, and a broken chain file reported with
 // its line.
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -21,9 +23,10 @@ struct CliRun {
 
 // `soadyn <args>` with `input` on stdin; stdout and stderr captured.
 CliRun soadyn(const std::string& args, const std::string& input = "") {
-  const std::string dir = ::testing::TempDir();
-  const std::string in_path = dir + "soadyn_chain_file_cli_in.csv";
-  const std::string err_path = dir + "soadyn_chain_file_cli_err.txt";
+  // Per-process names: ctest runs these tests in parallel processes.
+  const std::string dir = ::testing::TempDir() + "soadyn_chain_file_cli_" + std::to_string(getpid());
+  const std::string in_path = dir + "_in.csv";
+  const std::string err_path = dir + "_err.txt";
   std::ofstream(in_path, std::ios::binary) << input;
   const std::string cmd =
       "'" + std::string(SOADYN_CLI) + "' " + args + " < '" + in_path + "' 2> '" + err_path + "'";
@@ -88,7 +91,7 @@ TEST(ChainFileCli, FdOnTheHumanoid) {
 }
 
 TEST(ChainFileCli, BrokenChainFileIsReportedWithItsLine) {
-  const std::string path = ::testing::TempDir() + "soadyn_broken_chain.json";
+  const std::string path = ::testing::TempDir() + "soadyn_broken_chain_" + std::to_string(getpid()) + ".json";
   std::ofstream(path) << "{\"links\": [\n"
                          "  {\"name\": \"a\",\n"
                          "   \"joint\": {\"name\": \"j\", \"type\": \"hinge\"},\n"

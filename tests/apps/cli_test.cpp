@@ -1,6 +1,8 @@
 // The `soadyn` command line (SOADYN_CLI), run as a child process: info, fd, id
 // and mass on models/panda.urdf with CSV on stdin; output format, round trips,
 // options, and error reporting (one line on stderr, nonzero exit).
+#include <unistd.h>
+
 #include <sys/wait.h>
 
 #include <cstdio>
@@ -36,9 +38,10 @@ std::string read_file(const std::string& path) {
 
 // Runs `soadyn <args>` with `input` on stdin.
 CliResult run_cli(const std::string& args, const std::string& input) {
-  const std::string dir = ::testing::TempDir();
-  const std::string in_path = dir + "soadyn_cli_test_in.csv";
-  const std::string err_path = dir + "soadyn_cli_test_err.txt";
+  // Per-process names: ctest runs these tests in parallel processes.
+  const std::string dir = ::testing::TempDir() + "soadyn_cli_test_" + std::to_string(getpid());
+  const std::string in_path = dir + "_in.csv";
+  const std::string err_path = dir + "_err.txt";
   std::ofstream(in_path, std::ios::binary) << input;
   const std::string cmd =
       std::string("'") + SOADYN_CLI + "' " + args + " < '" + in_path + "' 2> '" + err_path + "'";
@@ -141,8 +144,10 @@ TEST_F(Cli, ForwardDynamicsPrintsSeventeenSignificantDigits) {
   EXPECT_GE(seventeen, 15);
 }
 
-// fd then id gives τ back. The loss is fd's forward error times ‖𝔐‖/‖τ‖,
-// ≈ κ(𝔐)·ε ≲ 1e-12 for the Panda; 1e-9 is the CLI's documented round trip.
+// fd then id gives τ back. The CSV itself is exact (%.17g), so what is lost is
+// the residual of fd's solve, O(N·ε)·(‖𝔐‖‖q̈‖ + ‖τ‖ + ‖𝔆‖) — below 1e-13
+// relative for the Panda's states (mass_matrix_properties_test.cpp bounds it
+// by 16·N·ε); 1e-9 leaves a wide margin.
 TEST_F(Cli, ForwardThenInverseDynamicsRoundTrips) {
   for (const char* method : {"aba", "cholesky"}) {
     SCOPED_TRACE(method);

@@ -1,12 +1,13 @@
 // Armstrong's algorithm for spherical-joint chains (Eq. 47–50) against the
 // articulated-body algorithm and a hand-solvable single body.
-#include <string>
+#include "core/armstrong.hpp"
 
-#include <Eigen/LU>
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
+#include <string>
+
 #include "core/aba.hpp"
-#include "core/armstrong.hpp"
 #include "core/error.hpp"
 #include "core/random_chain.hpp"
 #include "tests/support/fd_conditioning.hpp"
@@ -45,7 +46,8 @@ void expect_equals_aba(const Chain<double>& model_f64) {
 }
 
 TEST(Armstrong, EqualsAbaOnRandomSphericalChains) {
-  for (int n : {1, 2, 3, 7, 20}) expect_equals_aba<double>(spherical_chain(n, 60 + static_cast<std::uint64_t>(n)));
+  for (int n : {1, 2, 3, 7, 20})
+    expect_equals_aba<double>(spherical_chain(n, 60 + static_cast<std::uint64_t>(n)));
 }
 
 TEST(Armstrong, EqualsAbaInFloatAndLongDouble) {
@@ -77,7 +79,8 @@ TEST(Armstrong, RejectsChainsItDoesNotCover) {
     VecX<double> qdd(model.nv());
     EXPECT_THROW(armstrong_fd(model, ws, aws, s.q, s.v, s.u, qdd), ModelError);
   }
-  const Chain<double> model = with_joint_limits(spherical_chain(3, 1), JointLimits{.armature = 0.1});
+  const Chain<double> model =
+      with_joint_limits(spherical_chain(3, 1), JointLimits{.armature = 0.1});
   Workspace<double> ws(model);
   ArmstrongWorkspace<double> aws(model);
   const RandomState t = random_state(model, 1);

@@ -1,11 +1,12 @@
 // Conjugate-gradient forward dynamics (Eq. 30), plain (Λ = I) and
 // preconditioned (Λ = H R H*), against the articulated-body algorithm.
-#include <string>
+#include "core/cg_fd.hpp"
 
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include "core/aba.hpp"
-#include "core/cg_fd.hpp"
 #include "core/random_chain.hpp"
 #include "core/rnea.hpp"
 #include "tests/support/fd_conditioning.hpp"
@@ -62,7 +63,8 @@ std::vector<Chain<double>> models() {
 TEST(CgFd, AgreesWithAbaWhenConverged) {
   for (const Chain<double>& model : models()) {
     for (const CgOptions& base : {kPlain, kPreconditioned}) {
-      SCOPED_TRACE(model.name() + (base.preconditioner == Preconditioner::kIdentity ? " cg" : " pcg"));
+      SCOPED_TRACE(model.name() +
+                   (base.preconditioner == Preconditioner::kIdentity ? " cg" : " pcg"));
       const Solve s = solve(model, 1, with(base, 1e-12, 100 * model.nv()));
       EXPECT_TRUE(s.result.converged) << "residual " << s.result.residual;
       EXPECT_LE(s.result.residual, 1e-12);

@@ -106,6 +106,24 @@ TEST(ChainBuilder, CastsAndGravity) {
   EXPECT_TRUE(is_near(back.link(0).M, c.link(0).M, 0, 0));
 }
 
+// A cast model is built in the target scalar: M(k) is Eq. 10 evaluated in that
+// scalar from the cast inertia (not the double M(k) rounded), and the axes are
+// unit to that scalar's precision.
+TEST(ChainBuilder, CastRecomputesDerivedDataInTheTargetScalar) {
+  RigidInertia<double> b;
+  b.mass = 0.7;
+  b.com = Eigen::Vector3d(0.1, -0.2, 0.3);
+  b.I_com << 0.03, 0.001, -0.002, 0.001, 0.04, 0.003, -0.002, 0.003, 0.05;
+  const Chain<double> c = ChainBuilder<double>()
+                              .add_link("a", "ja", JointType::kRevolute, {}, b,
+                                        Eigen::Vector3d(0.3, -0.7, 0.2))
+                              .build();
+  const Chain<long double> ld = c.cast<long double>();
+  EXPECT_TRUE(is_near(ld.link(0).M, ld.link(0).inertia.spatial_matrix(), 0, 0));
+  EXPECT_NEAR(static_cast<double>(ld.link(0).joint.axis.norm() - 1.0L), 0.0,
+              4 * kEps<long double>);
+}
+
 // Each invalid model throws ModelError whose message contains `expected`.
 void expect_model_error(const ChainBuilder<double>& b, const std::string& expected) {
   try {

@@ -1,13 +1,14 @@
 // The CRB-based inverse dynamics (Lemma 2, Eq. 29) against Newton–Euler
 // (Eq. 17), the closed-form pendulum and the CRB mass matrix; the
 // independence of its two passes.
+#include "core/crb_inverse_dynamics.hpp"
+
+#include <gtest/gtest.h>
+
 #include <limits>
 #include <string>
 #include <thread>
 
-#include <gtest/gtest.h>
-
-#include "core/crb_inverse_dynamics.hpp"
 #include "core/crba.hpp"
 #include "core/error.hpp"
 #include "core/kinematics.hpp"
@@ -32,7 +33,8 @@ double id_rtol(const Chain<S>& model) {
 
 std::vector<Chain<double>> models() {
   std::vector<Chain<double>> m = bundled_arms();
-  for (int n : {1, 2, 6, 12}) m.push_back(random_mixed_chain(n, 20 + static_cast<std::uint64_t>(n)));
+  for (int n : {1, 2, 6, 12})
+    m.push_back(random_mixed_chain(n, 20 + static_cast<std::uint64_t>(n)));
   m.push_back(with_joint_limits(random_mixed_chain(7, 5), JointLimits{.armature = 0.3}));
   return m;
 }

@@ -2,14 +2,15 @@
 // algorithm: bundled arms, random chains of every joint type, a free-floating
 // base carrying spherical and revolute joints, armature; float and long double;
 // the closed-form 2-link pendulum.
-#include <algorithm>
-#include <string>
+#include "core/forward_dynamics.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <string>
+
 #include "core/aba.hpp"
 #include "core/error.hpp"
-#include "core/forward_dynamics.hpp"
 #include "core/random_chain.hpp"
 #include "tests/support/fd_conditioning.hpp"
 #include "tests/support/matchers.hpp"
@@ -37,8 +38,9 @@ Chain<double> free_spherical_revolute_chain() {
 std::vector<Chain<double>> models() {
   std::vector<Chain<double>> m = bundled_arms();
   RandomChainOptions o;
-  o.types = {JointType::kRevolute, JointType::kPrismatic, JointType::kCylindrical,
-             JointType::kUniversal, JointType::kSpherical, JointType::kPlanar, JointType::kFree};
+  o.types = {JointType::kRevolute,  JointType::kPrismatic, JointType::kCylindrical,
+             JointType::kUniversal, JointType::kSpherical, JointType::kPlanar,
+             JointType::kFree};
   for (int n : {1, 2, 4, 8, 12}) {
     o.n_links = n;
     o.seed = 80 + static_cast<std::uint64_t>(n);
@@ -97,7 +99,8 @@ void expect_agrees_in(FdMethod method, const Chain<double>& model_f64) {
   const VecX<S> q = s.q.cast<S>(), v = s.v.cast<S>(), tau = s.u.cast<S>();
   VecX<S> expected(model.nv()), actual(model.nv());
   aba(model, ws, q, v, tau, expected);
-  const CgResult r = forward_dynamics(method, model, ws, q, v, tau, actual, converging_options(model_f64));
+  const CgResult r =
+      forward_dynamics(method, model, ws, q, v, tau, actual, converging_options(model_f64));
   EXPECT_TRUE(r.converged) << "residual " << r.residual;
   EXPECT_LE(static_cast<double>((actual - expected).norm() / expected.norm()),
             fd_tolerance<S>(method, r, model.nv(), fd_conditioning(model_f64, s.q, s.v, s.u)));

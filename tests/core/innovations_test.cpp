@@ -1,13 +1,14 @@
 // The innovations factorization 𝔐 = [I + HφK] D [I + HφK]* (Lemma 4) and the
 // O(𝔑²) forward dynamics by triangular solves (Sec. IV).
-#include <string>
+#include "core/innovations.hpp"
+
+#include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
-#include <gtest/gtest.h>
+#include <string>
 
 #include "core/aba.hpp"
 #include "core/crba.hpp"
-#include "core/innovations.hpp"
 #include "core/kinematics.hpp"
 #include "core/random_chain.hpp"
 #include "tests/support/fd_conditioning.hpp"
@@ -20,7 +21,8 @@ namespace {
 
 std::vector<Chain<double>> models() {
   std::vector<Chain<double>> m = bundled_arms();
-  for (int n : {1, 2, 6, 12}) m.push_back(random_mixed_chain(n, 40 + static_cast<std::uint64_t>(n)));
+  for (int n : {1, 2, 6, 12})
+    m.push_back(random_mixed_chain(n, 40 + static_cast<std::uint64_t>(n)));
   m.push_back(with_joint_limits(random_mixed_chain(7, 6), JointLimits{.armature = 0.25}));
   return m;
 }

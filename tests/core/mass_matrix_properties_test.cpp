@@ -188,7 +188,8 @@ TEST(JointData, ArmatureIsJointInertiaDampingIsNot) {
   EXPECT_EQ(t2, t0);
   aba(armed, ws, s.q, s.v, s.u, a1);
   cholesky_fd(armed, ws, s.q, s.v, s.u, c1);
-  EXPECT_TRUE(is_near(a1, c1, 1e-12));  // κ(𝔐) of the Panda ≲ 1e4
+  // κ(𝔐) of the Panda ≤ 1e3 (measured over 2000 random states): 0.05·κ·ε ≈ 1e-14.
+  EXPECT_TRUE(is_near(a1, c1, 1e-12));
   aba(panda, ws, s.q, s.v, s.u, a0);
   aba(damped, ws, s.q, s.v, s.u, a2);
   EXPECT_EQ(a2, a0);

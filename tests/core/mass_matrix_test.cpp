@@ -1,13 +1,14 @@
 // The direct (Eq. 23) and symmetry-based mass matrices against the CRB method
 // (Eq. 28), the closed-form 2-link pendulum, and Newton–Euler at rest.
-#include <string>
+#include "core/mass_matrix.hpp"
 
 #include <gtest/gtest.h>
+
+#include <string>
 
 #include "core/crba.hpp"
 #include "core/error.hpp"
 #include "core/kinematics.hpp"
-#include "core/mass_matrix.hpp"
 #include "core/random_chain.hpp"
 #include "core/rnea.hpp"
 #include "tests/support/matchers.hpp"

@@ -1,16 +1,17 @@
 // The inverse factor [I − HψK] = [I + HφK]⁻¹ (Lemma 5), 𝔐⁻¹ in O(𝔑²)
 // (Lemma 6) and the forward dynamics β̇ = 𝔐⁻¹ T̄.
-#include <string>
+#include "core/minv.hpp"
+
+#include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
-#include <gtest/gtest.h>
+#include <string>
 
 #include "core/aba.hpp"
 #include "core/crba.hpp"
 #include "core/error.hpp"
 #include "core/innovations.hpp"
 #include "core/kinematics.hpp"
-#include "core/minv.hpp"
 #include "core/random_chain.hpp"
 #include "tests/support/fd_conditioning.hpp"
 #include "tests/support/matchers.hpp"
@@ -22,7 +23,8 @@ namespace {
 
 std::vector<Chain<double>> models() {
   std::vector<Chain<double>> m = bundled_arms();
-  for (int n : {1, 2, 6, 12}) m.push_back(random_mixed_chain(n, 50 + static_cast<std::uint64_t>(n)));
+  for (int n : {1, 2, 6, 12})
+    m.push_back(random_mixed_chain(n, 50 + static_cast<std::uint64_t>(n)));
   m.push_back(with_joint_limits(random_mixed_chain(7, 8), JointLimits{.armature = 0.15}));
   return m;
 }

@@ -52,9 +52,9 @@ Results evaluate(const Chain<double>& model_f64, const RandomState& s) {
 // Tolerances for scalar S relative to a more accurate result. Inverse dynamics
 // and 𝔐 have no solve: ≲ c·N·ε with N ≤ 64 and c ≲ 10 → 1e3·ε bounds it
 // (measured ≤ 30·ε in double). Forward dynamics is amplified by κ(𝔐), which is
-// ≤ 1e4 for the arms and random chains of N ≤ 7 and ≤ 4e6 for N ≤ 64; the
-// measured amplification is ≈ 1e-4·κ (cross_check_test.cpp), so 1e3·ε·κ/100
-// with κ bounded per model class leaves a margin ≥ 10.
+// ≤ 1e4 for the arms and the chains of N ≤ 7 and ≤ 4e6 for N ≤ 64; the measured
+// forward error is ≤ 0.05·κ·ε (cross_check_test.cpp), so 10·κ_bound·ε leaves a
+// margin ≥ 200.
 struct Tolerances {
   double inverse;
   double forward;
@@ -63,7 +63,7 @@ struct Tolerances {
 template <typename S>
 Tolerances tolerances(int nv) {
   const double kappa_bound = nv <= 7 ? 1e4 : 4e6;
-  return {1e3 * kEps<S>, 1e3 * kEps<S> * kappa_bound / 100};
+  return {1e3 * kEps<S>, 10 * kEps<S> * kappa_bound};
 }
 
 void expect_close(const Results& actual, const Results& expected, Tolerances tol) {
@@ -78,6 +78,10 @@ struct ScalarCase {
   std::string name;
   std::function<Chain<double>()> make;
 };
+
+// gtest would otherwise print the bytes of the case (pointers, different per
+// run), which breaks ctest's test discovery.
+void PrintTo(const ScalarCase& c, std::ostream* os) { *os << c.name; }
 
 class ScalarTypes : public ::testing::TestWithParam<ScalarCase> {
  protected:

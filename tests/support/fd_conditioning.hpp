@@ -24,7 +24,9 @@ struct FdConditioning {
   double amplification;  // (‖T‖ + ‖𝔆‖) / ‖T − 𝔆‖
   // Bound on ‖β̇ − β̇_ref‖₂ / ‖β̇_ref‖₂ between two backward-stable solves in
   // arithmetic of unit roundoff eps.
-  double direct_tolerance(int nv, double eps) const { return 8.0 * nv * kappa * eps * amplification; }
+  double direct_tolerance(int nv, double eps) const {
+    return 8.0 * nv * kappa * eps * amplification;
+  }
 };
 
 inline FdConditioning fd_conditioning(const Chain<double>& model, const VecX<double>& q,
