@@ -122,7 +122,11 @@ TEST(FdStatus, QuietOnBundledArmsAndRandomChains) {
         // (finite-precision CG needs more than 𝔑 steps there; docs/complexity.md):
         // their not-converged status is tested where it must fire (above).
         if (is_iterative(m)) continue;
-        const FdStatus f64 = run<double>(m, model, state);
+        // CG at its default 1e3·ε needs up to ~9 𝔑 steps on these chains
+        // (docs/accuracy.md), so the iterative methods get a 20 𝔑 cap here.
+        FdOptions options;
+        options.cg_max_iterations = 20 * model.nv();
+        const FdStatus f64 = run<double>(m, model, state, options);
         EXPECT_TRUE(f64.ok()) << fd_failure_name(f64.kind) << ": " << f64.detail;
         const FdStatus f32 = run<float>(m, model, state);
         EXPECT_TRUE(f32.ok()) << fd_failure_name(f32.kind) << ": " << f32.detail;
