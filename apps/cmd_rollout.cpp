@@ -245,9 +245,11 @@ int execute(Setup& s, MpiJob* job) {
   if (job) {
     // Test hook (tests/mpi): the rank named here dies after its shard, as a crashed machine would.
     if (const char* k = std::getenv("SOADYN_TEST_KILL_RANK"); k && std::atoi(k) == rank) std::raise(SIGKILL);
+    // The reports first: once rank 0 has them every shard is done, so the
+    // time of the gather that follows is the transfer alone.
+    reports = job->gather_reports({mine, r.seconds, r.engine});
     const auto start = std::chrono::steady_clock::now();
     job->gather(r, s.parts);
-    reports = job->gather_reports({mine, r.seconds, r.engine});
     gather_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (rank != 0) return 0;
     for (const RankReport& p : reports) r.seconds = std::max(r.seconds, p.seconds);  // the slowest shard
