@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <ostream>
 #include <string>
 
 #include <Eigen/Eigenvalues>
@@ -59,6 +60,10 @@ struct CrossCase {
   std::function<Chain<double>()> make;
   int n_states;
 };
+
+// gtest would otherwise print the case's bytes (pointers that change from run
+// to run) into the test names that ctest discovers.
+void PrintTo(const CrossCase& c, std::ostream* os) { *os << c.name; }
 
 // The reference results for one state, cached: the unit-vector mass matrix
 // costs N inverse-dynamics passes in long double.

@@ -9,6 +9,7 @@
 // so they hold for every joint type; the partial-derivative forms need q̇ = v
 // (revolute and prismatic joints).
 #include <functional>
+#include <ostream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -92,6 +93,10 @@ struct EnergyCase {
   std::string name;
   std::function<Chain<double>()> make;
 };
+
+// gtest would otherwise print the case's bytes (pointers that change from run
+// to run) into the test names that ctest discovers.
+void PrintTo(const EnergyCase& c, std::ostream* os) { *os << c.name; }
 
 class Energy : public ::testing::TestWithParam<EnergyCase> {
  protected:

@@ -4,6 +4,7 @@
 // fd(id(q̈)) = q̈ and id(fd(τ)) = τ, the direct method's columns (Eq. 23),
 // armature as joint inertia and damping outside fd / id.
 #include <functional>
+#include <ostream>
 #include <string>
 
 #include <Eigen/Eigenvalues>
@@ -50,6 +51,10 @@ struct PropertyCase {
   std::string name;
   std::function<Chain<double>()> make;
 };
+
+// gtest would otherwise print the case's bytes (pointers that change from run
+// to run) into the test names that ctest discovers.
+void PrintTo(const PropertyCase& c, std::ostream* os) { *os << c.name; }
 
 class MassMatrixProperties : public ::testing::TestWithParam<PropertyCase> {
  protected:

@@ -3,6 +3,7 @@
 // hand from Lagrange (tests/support/planar_pendulum.hpp).
 #include <functional>
 #include <numbers>
+#include <ostream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -33,6 +34,10 @@ struct PlanarCase {
   std::function<ClosedForm(const PlanarParams&, const Eigen::VectorXd&, const Eigen::VectorXd&)>
       closed_form;
 };
+
+// gtest would otherwise print the case's bytes (pointers that change from run
+// to run) into the test names that ctest discovers.
+void PrintTo(const PlanarCase& c, std::ostream* os) { *os << c.name; }
 
 class PlanarTest : public ::testing::TestWithParam<PlanarCase> {
  protected:
