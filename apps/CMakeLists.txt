@@ -1,5 +1,5 @@
 add_executable(soadyn soadyn.cpp cli.cpp cmd_bench.cpp cmd_eval.cpp cmd_info.cpp cmd_rollout.cpp mpi_job.cpp)
-target_link_libraries(soadyn PRIVATE soadyn::core soadyn::io soadyn::parallel soadyn_warnings)
+target_link_libraries(soadyn PRIVATE soadyn::core soadyn::io soadyn::parallel soadyn::simd soadyn_warnings)
 if(SOADYN_MPI)
   find_package(MPI REQUIRED COMPONENTS CXX)
   target_link_libraries(soadyn PRIVATE MPI::MPI_CXX)

@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "apps/cli.hpp"
+#include "simd/isa.hpp"
 
 namespace soadyn::cli {
 
@@ -10,6 +11,7 @@ int cmd_info(const Args& args) {
   std::cout << "model: " << model.name() << "\n"
             << "nq: " << model.nq() << "\n"
             << "nv: " << model.nv() << "\n"
+            << "isa: " << simd::isa_name(simd::active_isa()) << "\n"
             << "joints (base to tip):\n";
   for (const Link<double>& l : model.links()) {
     std::cout << "  " << l.joint_name << " " << joint_type_name(l.joint.type) << " nq=" << l.joint.nq

@@ -4,7 +4,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_library(soadyn_test_support STATIC support/test_models.cpp)
+add_library(soadyn_test_support STATIC support/test_models.cpp support/cli_runner.cpp)
 target_include_directories(soadyn_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(soadyn_test_support PUBLIC soadyn::core soadyn::io GTest::gtest PRIVATE soadyn_warnings)
 target_compile_definitions(soadyn_test_support PUBLIC
@@ -26,7 +26,7 @@ endfunction()
 
 soadyn_test_suite(soadyn_core_tests FOLDER core LABEL unit)
 soadyn_test_suite(soadyn_io_tests FOLDER io LABEL unit)
-soadyn_test_suite(soadyn_apps_tests FOLDER apps LABEL unit)
+soadyn_test_suite(soadyn_apps_tests FOLDER apps LABEL unit LIBS soadyn::simd)
 soadyn_test_suite(soadyn_slow_tests FOLDER slow LABEL slow)
 if(TARGET soadyn_simd)
   soadyn_test_suite(soadyn_simd_tests FOLDER simd LABEL simd LIBS soadyn::simd)

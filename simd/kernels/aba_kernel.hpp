@@ -94,7 +94,7 @@ template <typename T>
   const bool ok = invert_joint_inertia(nv, D, Dinv);
   // G(k) = P(k) H*(k) D⁻¹(k)
   for (int c = 0; c < nv; ++c) {
-    Vec6T<T> g{{{T(0), T(0), T(0)}}, {{T(0), T(0), T(0)}}};
+    Vec6T<T> g = zero_motion<T>();
     for (int k = 0; k < nv; ++k) g = g + Vec6T<T>{Dinv[k][c] * U[k].ang, Dinv[k][c] * U[k].lin};
     rec.G[c] = g;
   }
@@ -122,7 +122,7 @@ int aba_block(const KernelModel<ScalarOf<T>>& model, T* records, const BlockArgs
   int bad_link = -1;
 
   // base-to-tip (paper: k = n … 1), Eq. 17a, 14 and 16: V(k), a(k), b(k)
-  Vec6T<T> V_parent{{{T(0), T(0), T(0)}}, {{T(0), T(0), T(0)}}};  // V(n+1) = 0
+  Vec6T<T> V_parent = zero_motion<T>();  // V(n+1) = 0
   for (int i = 0; i < n; ++i) {
     const LinkConstants<ScalarOf<T>>& L = model.links[i];
     Vec6T<T> V;
@@ -139,7 +139,7 @@ int aba_block(const KernelModel<ScalarOf<T>>& model, T* records, const BlockArgs
 
   // tip-to-base (paper: k = 1 … n), Eq. 45 and 46a with the bias terms of Eq. 61
   Sym6T<T> P;  // P⁺(k−1) of the outboard link, then P(k), then P⁺(k), in place
-  Vec6T<T> z;  // likewise z⁺(k−1), z(k), z⁺(k)
+  Vec6T<T> z = zero_motion<T>();  // likewise z⁺(k−1), z(k), z⁺(k)
   for (int i = n - 1; i >= 0; --i) {
     const LinkConstants<ScalarOf<T>>& L = model.links[i];
     const bool fast = L.fast;

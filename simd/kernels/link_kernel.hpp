@@ -374,7 +374,7 @@ void general_velocity_step(const LinkConstants<ScalarOf<T>>& L, GeneralRecord<T>
   rec.R = R_tree * R_J;
   rec.p = broadcast<T>(L.p_tree) + rotate(R_tree, p_J);
   // ΔV(k) = H*(k) β(k) = [ω_r; v_r]
-  Vec6T<T> dV{{{T(0), T(0), T(0)}}, {{T(0), T(0), T(0)}}};
+  Vec6T<T> dV = zero_motion<T>();
   for (int k = 0; k < L.nv; ++k) dV = dV + Vec6T<T>{beta[k] * rec.H[k].ang, beta[k] * rec.H[k].lin};
   const Vec3T<T> w = rotate_transpose(rec.R, V_parent.ang);
   const Vec3T<T> l = rotate_transpose(rec.R, rec.p);

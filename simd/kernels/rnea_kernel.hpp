@@ -14,7 +14,7 @@ template <typename T>
 int rnea_block(const KernelModel<ScalarOf<T>>& model, T* records, const BlockArgs<ScalarOf<T>>& io) {
   const int n = model.n_links;
   // base-to-tip (paper: k = n … 1), Eq. 17a
-  Vec6T<T> V_parent{{{T(0), T(0), T(0)}}, {{T(0), T(0), T(0)}}};  // V(n+1) = 0
+  Vec6T<T> V_parent = zero_motion<T>();  // V(n+1) = 0
   const Vec3T<T> g = broadcast<T>(model.gravity);
   Vec6T<T> alpha_parent{{{T(0), T(0), T(0)}}, {{T(0) - g[0], T(0) - g[1], T(0) - g[2]}}};  // α(n+1) = −g
   for (int i = 0; i < n; ++i) {
@@ -49,7 +49,7 @@ int rnea_block(const KernelModel<ScalarOf<T>>& model, T* records, const BlockArg
   }
 
   // tip-to-base (paper: k = 1 … n), Eq. 17b
-  Vec6T<T> f_child;
+  Vec6T<T> f_child = zero_motion<T>();
   for (int i = n - 1; i >= 0; --i) {
     const LinkConstants<ScalarOf<T>>& L = model.links[i];
     // f(k) = φ(k, k−1) f(k−1) + M(k) α(k) + b(k)

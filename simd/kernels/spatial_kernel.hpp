@@ -52,6 +52,11 @@ struct Sym6T {
 };
 
 template <typename T>
+SOADYN_SIMD_INLINE Vec6T<T> zero_motion() {
+  return {{{T(0), T(0), T(0)}}, {{T(0), T(0), T(0)}}};
+}
+
+template <typename T>
 SOADYN_SIMD_INLINE Vec3T<T> operator+(const Vec3T<T>& a, const Vec3T<T>& b) {
   return {{a[0] + b[0], a[1] + b[1], a[2] + b[2]}};
 }

@@ -22,6 +22,7 @@
 #include <gtest/gtest.h>
 
 #include "io/model_limits.hpp"
+#include "tests/support/cli_runner.hpp"
 #include "tests/support/test_models.hpp"
 
 namespace soadyn::test {
@@ -29,46 +30,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::string bad(const std::string& file) { return data_path("bad/" + file); }
 
 std::string scratch_dir() {
   const fs::path d = fs::path(::testing::TempDir()) / ("soadyn_bad_input_" + std::to_string(getpid()));
   fs::create_directories(d);
   return d.string();
-}
-
-// Runs `soadyn <args>` with `input` on stdin.
-CliResult run_cli(const std::string& args, const std::string& input) {
-  const std::string dir = scratch_dir();
-  const std::string in_path = dir + "/stdin.csv";
-  const std::string err_path = dir + "/stderr.txt";
-  std::ofstream(in_path, std::ios::binary) << input;
-  const std::string cmd = std::string("'") + SOADYN_CLI + "' " + args + " < '" + in_path + "' 2> '" + err_path + "'";
-  CliResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) {
-    ADD_FAILURE() << "popen failed: " << cmd;
-    return r;
-  }
-  char buf[4096];
-  size_t n = 0;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = read_file(err_path);
-  return r;
 }
 
 // Exit code, one stderr line "soadyn: error: …" containing `message`, no stdout.

@@ -3,59 +3,28 @@
 // its line.
 #include <unistd.h>
 
-#include <gtest/gtest.h>
-#include <sys/wait.h>
-
-#include <cstdio>
 #include <fstream>
-#include <sstream>
 #include <string>
 
+#include <gtest/gtest.h>
+
+#include "simd/isa.hpp"
+#include "tests/support/cli_runner.hpp"
 #include "tests/support/test_models.hpp"
 
 namespace soadyn::test {
 namespace {
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-// `soadyn <args>` with `input` on stdin; stdout and stderr captured.
-CliRun soadyn(const std::string& args, const std::string& input = "") {
-  // Per-process names: ctest runs these tests in parallel processes.
-  const std::string dir = ::testing::TempDir() + "soadyn_chain_file_cli_" + std::to_string(getpid());
-  const std::string in_path = dir + "_in.csv";
-  const std::string err_path = dir + "_err.txt";
-  std::ofstream(in_path, std::ios::binary) << input;
-  const std::string cmd =
-      "'" + std::string(SOADYN_CLI) + "' " + args + " < '" + in_path + "' 2> '" + err_path + "'";
-  CliRun r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) {
-    ADD_FAILURE() << "popen failed: " << cmd;
-    return r;
-  }
-  char buf[4096];
-  for (size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream err(err_path, std::ios::binary);
-  std::ostringstream s;
-  s << err.rdbuf();
-  r.err = s.str();
-  return r;
-}
-
 const std::string kHumanoid = "--model '" + model_path("humanoid_arm.json") + "'";
 
 TEST(ChainFileCli, InfoListsTheHumanoidsJoints) {
-  const CliRun r = soadyn("info " + kHumanoid);
+  const CliResult r = run_cli("info " + kHumanoid);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.out,
             "model: humanoid_arm\n"
             "nq: 14\n"
             "nv: 12\n"
+            "isa: " + std::string(simd::isa_name(simd::active_isa())) + "\n"
             "joints (base to tip):\n"
             "  floating_base free nq=7 nv=6 link=torso\n"
             "  shoulder spherical nq=4 nv=3 link=upper_arm\n"
@@ -75,7 +44,7 @@ TEST(ChainFileCli, FdOnTheHumanoid) {
   std::string row;
   for (int k = 0; k < 14 + 12 + 12; ++k)
     row += (k ? "," : "") + std::string(k == 3 || k == 7 ? "1" : "0");
-  const CliRun r = soadyn("fd " + kHumanoid, header + "\n" + row + "\n");
+  const CliResult r = run_cli("fd " + kHumanoid, header + "\n" + row + "\n");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::istringstream out(r.out);
   std::string out_header, values;
@@ -96,7 +65,7 @@ TEST(ChainFileCli, BrokenChainFileIsReportedWithItsLine) {
                          "  {\"name\": \"a\",\n"
                          "   \"joint\": {\"name\": \"j\", \"type\": \"hinge\"},\n"
                          "   \"inertial\": {\"mass\": 1, \"inertia\": [1, 0, 0, 1, 0, 1]}}]}\n";
-  const CliRun r = soadyn("info --model '" + path + "'");
+  const CliResult r = run_cli("info --model '" + path + "'");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(r.out.empty()) << r.out;
   EXPECT_NE(r.err.find(path + ":3: link 'a': joint 'j': unknown joint type 'hinge'"),

@@ -18,47 +18,13 @@
 #include "core/random_chain.hpp"
 #include "io/csv.hpp"
 #include "io/model_file.hpp"
+#include "simd/isa.hpp"
+#include "tests/support/cli_runner.hpp"
 #include "tests/support/matchers.hpp"
 #include "tests/support/test_models.hpp"
 
 namespace soadyn::test {
 namespace {
-
-struct CliResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// Runs `soadyn <args>` with `input` on stdin.
-CliResult run_cli(const std::string& args, const std::string& input) {
-  // Per-process names: ctest runs these tests in parallel processes.
-  const std::string dir = ::testing::TempDir() + "soadyn_cli_test_" + std::to_string(getpid());
-  const std::string in_path = dir + "_in.csv";
-  const std::string err_path = dir + "_err.txt";
-  std::ofstream(in_path, std::ios::binary) << input;
-  const std::string cmd =
-      std::string("'") + SOADYN_CLI + "' " + args + " < '" + in_path + "' 2> '" + err_path + "'";
-  CliResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) {
-    ADD_FAILURE() << "popen failed: " << cmd;
-    return r;
-  }
-  char buf[4096];
-  size_t n = 0;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.err = read_file(err_path);
-  return r;
-}
 
 const std::string kPanda = "--model '" + model_path("panda.urdf") + "'";
 
@@ -98,7 +64,8 @@ class Cli : public ::testing::Test {
 TEST_F(Cli, InfoListsTheJoints) {
   const CliResult r = run_cli("info " + kPanda, "");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_TRUE(contains(r.out, "model: panda\nnq: 7\nnv: 7\njoints (base to tip):\n"));
+  EXPECT_TRUE(contains(r.out, "model: panda\nnq: 7\nnv: 7\nisa: " + std::string(simd::isa_name(simd::active_isa())) +
+                                   "\njoints (base to tip):\n"));
   for (int k = 1; k <= 7; ++k) {
     const std::string n = std::to_string(k);
     EXPECT_TRUE(contains(r.out, "  panda_joint" + n + " revolute nq=1 nv=1 link=panda_link" + n + "\n"));

@@ -1,47 +1,103 @@
-// Batched ABA (every ISA this CPU has, batch and one-lane kernels) against
-// core::aba on 10,000 random states of each test model.
+// Batched ABA against core::aba on 10,000 random states of every test model
+// (tests/simd/simd_test_util.hpp): each ISA this CPU runs (batch kernel and
+// one-lane kernel) and the emulated lane type at W = 2, 4, 8.
+//
+// Tolerances (norm-wise relative error per state, worst over the states):
+//  * double, arms and revolute/prismatic chains: 1e-12 against core::aba in
+//    double for N ≤ 32; 5e-11 for N = 128, where core::aba's own error
+//    dominates (measured worst 9.6e-12 against double, 2.8e-13 against long
+//    double).
+//  * double, chains with multi-DOF joints: against core::aba in long double,
+//    within max(1e-12, 4 × the worst error of core::aba in double) — these
+//    states are ill-conditioned and no reordering of the arithmetic can be
+//    expected to do better than the reference itself (measured: the kernels
+//    are within 0.4 … 2.4 × the reference's error).
+//  * float, against long double: 1e-5 for the arms (measured 2.2e-6), 5e-5
+//    for revolute/prismatic chains up to N = 32 (measured 1.1e-5), 5e-4 for
+//    N = 128 (measured 9.1e-5); chains with multi-DOF joints within
+//    max(1e-5, 4 × core::aba<float>'s error). The 128-link mixed chain is not
+//    run in float: its D(k) lose positive definiteness in single precision.
+#include <algorithm>
 #include <cstdio>
 
 #include <gtest/gtest.h>
 
-#include "simd/batch_dynamics.hpp"
+#define SOADYN_SIMD_NS emulated_aba_test
+#include "simd/emulated.hpp"
+#include "simd/kernels/aba_kernel.hpp"
 #include "tests/simd/simd_test_util.hpp"
 
 namespace soadyn::simd::test {
 namespace {
 
 constexpr int kStates = 10000;
+constexpr std::uint64_t kSeed = 7;
 
+// Runs every lane type on the states and returns (name, worst error) pairs.
 template <typename S>
-double worst_batch_error(const BatchModel<S>& bm, BatchWorkspace<S>& ws, const RowStates& s,
-                         const std::vector<VecX<double>>& ref, Isa isa) {
-  const SoaBatch<S> q = to_soa<S>(s.q, bm.nq()), v = to_soa<S>(s.v, bm.nv()), u = to_soa<S>(s.u, bm.nv());
-  SoaBatch<S> out(bm.nv(), s.size());
-  batch_aba(bm, ws, q, v, u, out, isa);
-  double worst = 0;
-  for (int b = 0; b < s.size(); ++b) worst = std::max(worst, relative_error(lane<S>(out, b), ref[static_cast<std::size_t>(b)]));
-  return worst;
+std::vector<std::pair<std::string, double>> errors_of_every_lane_type(const Chain<double>& chain,
+                                                                      const RowStates& s,
+                                                                      const std::vector<VecX<double>>& ref) {
+  const BatchModel<S> model(chain);
+  BatchWorkspace<S> ws(model);
+  SoaStates<S> x(s, chain.nq(), chain.nv());
+  std::vector<std::pair<std::string, double>> errors;
+  for (Isa isa : supported_isas()) {
+    batch_aba(model, ws, x.q, x.v, x.u, x.out, isa);
+    errors.emplace_back(std::string(isa_name(isa)) + " batch", worst_error<S>(x.out, ref));
+    std::vector<VecX<double>> single;
+    VecX<S> qdd(chain.nv());
+    for (int b = 0; b < s.size(); ++b) {
+      const auto k = static_cast<std::size_t>(b);
+      simd::aba(model, ws, s.q[k].cast<S>(), s.v[k].cast<S>(), s.u[k].cast<S>(), qdd, isa);
+      single.push_back(qdd.template cast<double>());
+    }
+    errors.emplace_back(std::string(isa_name(isa)) + " one-lane", worst_error(single, ref));
+  }
+  auto emulated = [&](auto lanes, const char* name) {
+    using T = decltype(lanes);
+    const KernelCall<S> call{x.q.data(), x.q.stride(), x.v.data(), x.v.stride(), x.u.data(), x.u.stride(),
+                             x.out.data(), x.out.stride(), static_cast<std::size_t>(s.size()), ws.scratch()};
+    EXPECT_EQ(emulated_aba_test::aba_lanes<T>(model.kernel_model(), call), -1);
+    errors.emplace_back(name, worst_error<S>(x.out, ref));
+  };
+  emulated(Emulated<S, 2>{}, "emulated W=2");
+  emulated(Emulated<S, 4>{}, "emulated W=4");
+  emulated(Emulated<S, 8>{}, "emulated W=8");
+  return errors;
 }
 
-TEST(SimdAbaEquivalence, MeasureErrors) {
+TEST(SimdAbaEquivalence, DoubleMatchesCoreAbaOnEveryLaneType) {
   for (const NamedModel& m : test_models()) {
-    const RowStates s = random_states(m.model, kStates, 7);
+    SCOPED_TRACE(m.label + ", seeds " + std::to_string(kSeed) + "…");
+    const RowStates s = random_states(m.model, kStates, kSeed);
     const auto ref = reference_aba<double>(m.model, s);
+    double tol = m.n_links <= 32 ? 1e-12 : 5e-11;
+    const std::vector<VecX<double>>* truth = &ref;
+    std::vector<VecX<double>> ref_ld;
+    if (has_multi_dof_joints(m)) {
+      ref_ld = reference_aba<long double>(m.model, s);
+      truth = &ref_ld;
+      tol = std::max(1e-12, 4 * worst_error(ref, ref_ld));
+    }
+    for (const auto& [name, error] : errors_of_every_lane_type<double>(m.model, s, *truth)) {
+      SCOPED_TRACE(name);
+      EXPECT_LE(error, tol);
+    }
+  }
+}
+
+TEST(SimdAbaEquivalence, FloatMatchesLongDoubleReferenceOnEveryLaneType) {
+  for (const NamedModel& m : test_models()) {
+    if (has_multi_dof_joints(m) && m.n_links > 7) continue;  // D(k) not positive definite in float
+    SCOPED_TRACE(m.label + ", seeds " + std::to_string(kSeed) + "…");
+    const RowStates s = random_states(m.model, kStates, kSeed);
     const auto ref_ld = reference_aba<long double>(m.model, s);
-    BatchModel<double> bm(m.model);
-    BatchWorkspace<double> ws(bm);
-    BatchModel<float> bmf(m.model);
-    BatchWorkspace<float> wsf(bmf);
-    double eref = 0;
-    for (int b = 0; b < s.size(); ++b) eref = std::max(eref, relative_error(ref[b], ref_ld[b]));
-    std::printf("%-10s ref f64 vs ld %.3g\n", m.label.c_str(), eref);
-    for (Isa isa : supported_isas()) {
-      double e = -1, ef = -1, er = -1;
-      try { e = worst_batch_error(bm, ws, s, ref, isa); } catch (const std::exception& x) { std::printf("f64: %s\n", x.what()); }
-      try { ef = worst_batch_error(bmf, wsf, s, ref_ld, isa); } catch (const std::exception& x) { std::printf("f32: %s\n", x.what()); }
-      try { er = worst_batch_error(bm, ws, s, ref_ld, isa); } catch (const std::exception& x) { std::printf("f64: %s\n", x.what()); }
-      std::printf("%-10s %-7s fast=%d/%d  f64 %.3g  (vs ld %.3g)  f32 %.3g\n", m.label.c_str(),
-                  std::string(isa_name(isa)).c_str(), bm.fast_links(), bm.n_links(), e, er, ef);
+    double tol = m.label.rfind("rp", 0) == 0 ? (m.n_links <= 32 ? 5e-5 : 5e-4) : 1e-5;
+    if (has_multi_dof_joints(m)) tol = std::max(1e-5, 4 * worst_error(reference_aba<float>(m.model, s), ref_ld));
+    for (const auto& [name, error] : errors_of_every_lane_type<float>(m.model, s, ref_ld)) {
+      SCOPED_TRACE(name);
+      EXPECT_LE(error, tol);
     }
   }
 }

@@ -3,6 +3,7 @@
 // Header-only: the test folder builds its *_test.cpp files only.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -11,6 +12,7 @@
 #include "core/chain.hpp"
 #include "core/random_chain.hpp"
 #include "core/rnea.hpp"
+#include "simd/batch_dynamics.hpp"
 #include "simd/layout.hpp"
 #include "tests/support/test_models.hpp"
 
@@ -69,8 +71,8 @@ std::vector<VecX<double>> reference_dynamics(const Chain<double>& model_f64, con
   for (int b = 0; b < s.size(); ++b) {
     const auto k = static_cast<std::size_t>(b);
     const VecX<R> q = s.q[k].cast<R>(), v = s.v[k].cast<R>(), u = s.u[k].cast<R>();
-    if constexpr (kInverse) rnea(model, ws, q, v, u, out);
-    else aba(model, ws, q, v, u, out);
+    if constexpr (kInverse) soadyn::rnea(model, ws, q, v, u, out);
+    else soadyn::aba(model, ws, q, v, u, out);
     result.push_back(out.template cast<double>());
   }
   return result;
@@ -92,6 +94,12 @@ struct NamedModel {
   Chain<double> model;
   int n_links;
 };
+// Chains with spherical, planar, free, … joints: their random states have
+// ill-conditioned mass matrices (core::aba in double is up to 3e-10 from the
+// long double answer on mixed32), so accuracy there is judged against the
+// long double reference relative to core::aba's own error.
+inline bool has_multi_dof_joints(const NamedModel& m) { return m.label.rfind("mixed", 0) == 0; }
+
 inline const std::vector<NamedModel>& test_models() {
   static const std::vector<NamedModel> models = [] {
     std::vector<NamedModel> m;
@@ -104,5 +112,29 @@ inline const std::vector<NamedModel>& test_models() {
   }();
   return models;
 }
+
+// Worst norm-wise relative error of `out` (SoA) against per-state references.
+template <typename S>
+double worst_error(SoaConstView<S> out, const std::vector<VecX<double>>& ref) {
+  double worst = 0;
+  for (std::ptrdiff_t b = 0; b < out.batch; ++b)
+    worst = std::max(worst, relative_error(lane<S>(out, b), ref[static_cast<std::size_t>(b)]));
+  return worst;
+}
+
+// The same over row vectors.
+inline double worst_error(const std::vector<VecX<double>>& x, const std::vector<VecX<double>>& ref) {
+  double worst = 0;
+  for (std::size_t b = 0; b < x.size(); ++b) worst = std::max(worst, relative_error(x[b], ref[b]));
+  return worst;
+}
+
+// A batch of states in SoA form for precision S.
+template <typename S>
+struct SoaStates {
+  SoaStates(const RowStates& s, int nq, int nv)
+      : q(to_soa<S>(s.q, nq)), v(to_soa<S>(s.v, nv)), u(to_soa<S>(s.u, nv)), out(nv, s.size()) {}
+  SoaBatch<S> q, v, u, out;
+};
 
 }  // namespace soadyn::simd::test
