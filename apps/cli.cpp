@@ -97,4 +97,27 @@ bool use_float(const Args& args) {
   throw UsageError("unknown precision '" + p + "' (expected f64|f32)");
 }
 
+ParallelOptions parallel_options(const Args& args) {
+  ParallelOptions o;
+  o.threads = static_cast<int>(args.integer("threads", 1, 1));
+  if (o.threads > 1024) throw UsageError("--threads " + std::to_string(o.threads) + " is absurdly large");
+  if (args.has("backend")) {
+    try {
+      o.backend = parse_backend(args.get("backend", ""));
+    } catch (const InputError& e) {
+      throw UsageError(e.what());
+    }
+  }
+  return o;
+}
+
+bool use_simd_impl(const Args& args, bool simd_default, bool simd_available, const std::string& why) {
+  if (!args.has("impl")) return simd_default && simd_available;
+  const std::string impl = args.get("impl", "");
+  if (impl == "reference") return false;
+  if (impl != "simd") throw UsageError("unknown --impl '" + impl + "' (expected reference|simd)");
+  if (!simd_available) throw UsageError("--impl simd " + why);
+  return true;
+}
+
 }  // namespace soadyn::cli

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/chain.hpp"
+#include "parallel/for_each_block.hpp"
 
 namespace soadyn::cli {
 
@@ -42,6 +43,13 @@ Chain<double> load_model_option(const Args& args);
 
 // "f64" or "f32" from --precision (default f64).
 bool use_float(const Args& args);
+
+// --threads T (default 1) and --backend tbb|openmp|serial (default: TBB where built).
+ParallelOptions parallel_options(const Args& args);
+
+// --impl reference|simd: true for simd. `simd_default` is the value without
+// the option; `simd_available` false makes --impl simd a usage error naming `why`.
+bool use_simd_impl(const Args& args, bool simd_default, bool simd_available, const std::string& why);
 
 int cmd_info(const Args& args);
 int cmd_fd(const Args& args);

@@ -1,10 +1,12 @@
-// soadyn bench fd: times batched forward dynamics (simd/batch_dynamics.hpp)
-// on random states and prints one JSON line. The first keys are a stable
-// interface (docs/cli.md):
+// soadyn bench fd: times batched AB forward dynamics on the SIMD kernels
+// (parallel/block_dynamics.hpp) over random states, blocks spread over
+// --threads, and prints one JSON line. Its keys are a stable interface
+// (README.md, "The command line"):
 //   {"model", "nv", "batch", "precision", "isa", "threads", "states_per_s",
-//    "reference_states_per_s", …}
-// reference_states_per_s is the scalar core::aba looped over the same states
-// in the same run and precision.
+//    "reference_states_per_s", "backend", "speedup", "lanes"}
+// reference_states_per_s is the scalar core::aba over the same states in the
+// same run, precision, threads and backend; each figure is the median of
+// repeated sweeps over the batch.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -12,9 +14,11 @@
 #include <vector>
 
 #include "apps/cli.hpp"
-#include "core/aba.hpp"
 #include "core/random_chain.hpp"
-#include "simd/batch_dynamics.hpp"
+#include "parallel/batch_tiles.hpp"
+#include "parallel/block_dynamics.hpp"
+#include "parallel/for_each_block.hpp"
+#include "simd/isa.hpp"
 
 namespace soadyn::cli {
 
@@ -37,45 +41,47 @@ double median_pass_seconds(Pass pass, double seconds) {
   return times[times.size() / 2];
 }
 
+// One sweep of `dynamics` over every block of the tiles, blocks spread over
+// the threads of `options`.
+template <typename S>
+double states_per_s(BlockDynamics<S>& dynamics, BatchTiles<S>& tiles, std::vector<S>& qdd, int nv, int batch,
+                    const ParallelOptions& options, double seconds) {
+  const std::size_t bs = tiles.block_size();
+  const double t = median_pass_seconds(
+      [&] {
+        for_each_block(tiles.n_blocks(), options, [&](std::size_t b, int thread) {
+          const BlockView<S> x = tiles.block(b);
+          dynamics.forward(x.q, x.v, x.tau, qdd.data() + b * bs * static_cast<std::size_t>(nv), bs,
+                           static_cast<std::ptrdiff_t>(bs), thread);
+        });
+      },
+      seconds);
+  return batch / t;
+}
+
 struct Rates {
   double simd, reference;
 };
 
+// The SIMD kernels and the scalar reference on the same random states, in
+// the same tiles, on the same threads.
 template <typename S>
-Rates measure(const Chain<double>& model_f64, long long batch, double seconds) {
-  const Chain<S> model = model_f64.cast<S>();
-  Workspace<S> ws(model);
-  const simd::BatchModel<S> batch_model(model_f64);
-  simd::BatchWorkspace<S> batch_ws(batch_model);
-  const auto B = static_cast<std::ptrdiff_t>(batch);
-  simd::SoaBatch<S> q(model.nq(), B), v(model.nv(), B), tau(model.nv(), B), qdd(model.nv(), B);
-  std::vector<VecX<S>> rows_q, rows_v, rows_tau;
-  for (std::ptrdiff_t b = 0; b < B; ++b) {
-    const RandomState s = random_state(model_f64, static_cast<std::uint64_t>(b) + 1);
-    rows_q.push_back(s.q.cast<S>());
-    rows_v.push_back(s.v.cast<S>());
-    rows_tau.push_back(s.u.cast<S>());
-    for (int j = 0; j < model.nq(); ++j) q(j, b) = rows_q.back()[j];
-    for (int j = 0; j < model.nv(); ++j) v(j, b) = rows_v.back()[j];
-    for (int j = 0; j < model.nv(); ++j) tau(j, b) = rows_tau.back()[j];
+Rates measure(const Chain<double>& model, int batch, const ParallelOptions& options, double seconds) {
+  std::vector<double> q, v, tau;
+  for (int b = 0; b < batch; ++b) {
+    const RandomState s = random_state(model, static_cast<std::uint64_t>(b) + 1);
+    q.insert(q.end(), s.q.begin(), s.q.end());
+    v.insert(v.end(), s.v.begin(), s.v.end());
+    tau.insert(tau.end(), s.u.begin(), s.u.end());
   }
-  VecX<S> out(model.nv());
-  volatile S sink = 0;
-  const double t_reference = median_pass_seconds(
-      [&] {
-        for (std::size_t b = 0; b < rows_q.size(); ++b) {
-          aba(model, ws, rows_q[b], rows_v[b], rows_tau[b], out);
-          sink = sink + out[0];
-        }
-      },
-      seconds / 2);
-  const double t_simd = median_pass_seconds(
-      [&] {
-        simd::batch_aba(batch_model, batch_ws, q, v, tau, qdd);
-        sink = sink + qdd(0, 0);
-      },
-      seconds / 2);
-  return {static_cast<double>(batch) / t_simd, static_cast<double>(batch) / t_reference};
+  BatchTiles<S> tiles(model.nq(), model.nv(), batch);
+  tiles.load(q.data(), v.data());
+  tiles.load_tau(tau.data());
+  std::vector<S> qdd(tiles.n_blocks() * tiles.block_size() * static_cast<std::size_t>(model.nv()));
+  const auto simd = make_block_dynamics<S>(model, options.threads, true);
+  const auto reference = make_block_dynamics<S>(model, options.threads, false);
+  const double r = states_per_s(*reference, tiles, qdd, model.nv(), batch, options, seconds / 2);
+  return {states_per_s(*simd, tiles, qdd, model.nv(), batch, options, seconds / 2), r};
 }
 
 std::string json_string(const std::string& s) {
@@ -91,22 +97,25 @@ std::string json_string(const std::string& s) {
 
 int cmd_bench(const Args& args) {
   constexpr const char* kUsage =
-      "usage: soadyn bench fd --model FILE --batch B [--precision f64|f32] [--threads 1] [--seconds S]";
+      "usage: soadyn bench fd --model FILE --batch B [--precision f64|f32] [--threads T] [--backend tbb|openmp] "
+      "[--seconds S]";
   if (args.positional().size() != 1 || args.positional()[0] != "fd") throw UsageError(kUsage);
-  const long long threads = args.integer("threads", 1, 1);
-  if (threads != 1) throw UsageError("bench fd: only --threads 1 is supported (one core, batched SIMD)");
   const Chain<double> model = load_model_option(args);
   const long long batch = args.integer("batch", 1024, 1);
+  if (batch > (1LL << 26)) throw UsageError("--batch " + std::to_string(batch) + " is absurdly large");
   const double seconds = args.real("seconds", 1.0);
   if (!(seconds > 0)) throw UsageError("bench fd: --seconds must be positive");
+  const ParallelOptions par = parallel_options(args);
   const bool f32 = use_float(args);
   const simd::Isa isa = simd::active_isa();
-  const Rates r = f32 ? measure<float>(model, batch, seconds) : measure<double>(model, batch, seconds);
+  const int b = static_cast<int>(batch);
+  const Rates r = f32 ? measure<float>(model, b, par, seconds) : measure<double>(model, b, par, seconds);
   std::printf(
-      "{\"model\":%s,\"nv\":%d,\"batch\":%lld,\"precision\":\"%s\",\"isa\":\"%s\",\"threads\":%lld,"
-      "\"states_per_s\":%.6g,\"reference_states_per_s\":%.6g,\"speedup\":%.4g,\"lanes\":%d}\n",
+      "{\"model\":%s,\"nv\":%d,\"batch\":%lld,\"precision\":\"%s\",\"isa\":\"%s\",\"threads\":%d,"
+      "\"states_per_s\":%.6g,\"reference_states_per_s\":%.6g,\"backend\":\"%s\",\"speedup\":%.4g,\"lanes\":%d}\n",
       json_string(model.name()).c_str(), model.nv(), batch, f32 ? "f32" : "f64",
-      std::string(simd::isa_name(isa)).c_str(), threads, r.simd, r.reference, r.simd / r.reference,
+      std::string(simd::isa_name(isa)).c_str(), par.threads, r.simd, r.reference,
+      std::string(backend_name(par.backend)).c_str(), r.simd / r.reference,
       f32 ? simd::lane_width<float>(isa) : simd::lane_width<double>(isa));
   return 0;
 }

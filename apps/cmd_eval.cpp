@@ -1,5 +1,9 @@
-// soadyn fd | id | mass | minv: evaluate the dynamics row by row on CSV from stdin.
+// soadyn fd | id | mass | minv: evaluate the dynamics of every row of CSV from
+// stdin (rows in blocks over --threads; fd --method aba on the SIMD kernels).
+#include <algorithm>
 #include <cmath>
+#include <memory>
+#include <type_traits>
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -14,6 +18,8 @@
 #include "core/minv.hpp"
 #include "core/rnea.hpp"
 #include "io/csv.hpp"
+#include "parallel/batch_eval.hpp"
+#include "parallel/two_thread_crb.hpp"
 
 namespace soadyn::cli {
 
@@ -105,25 +111,61 @@ void check_unit_quaternions(const Chain<S>& model, const VecX<S>& q) {
   }
 }
 
-// Runs `eval(row index, inputs…, output)` for every row and prints the result
-// only once every row has succeeded, so a failure never leaves partial output.
-// Errors from a row name its line on stdin. inputs[0] is q.
-template <typename S, typename Eval>
-int evaluate_rows(const Chain<S>& model, const CsvTable& t, const std::vector<std::vector<int>>& cols,
-                  const std::string& header, Eval eval) {
-  std::string out = header;
+// The rows of a CSV table as inputs, parsed and checked before any work:
+// in[r][g] is column group g of row r (group 0 is q).
+template <typename S>
+std::vector<std::vector<VecX<S>>> gather_rows(const Chain<S>& model, const CsvTable& t,
+                                              const std::vector<std::vector<int>>& cols) {
+  std::vector<std::vector<VecX<S>>> in(t.rows.size());
   for (size_t r = 0; r < t.rows.size(); ++r) {
-    std::vector<VecX<S>> in;
-    for (const std::vector<int>& c : cols) in.push_back(gather<S>(t.rows[r], c));
+    for (const std::vector<int>& c : cols) in[r].push_back(gather<S>(t.rows[r], c));
     try {
-      check_unit_quaternions(model, in[0]);
-      append_row(out, eval(in));
+      check_unit_quaternions(model, in[r][0]);
     } catch (const std::exception& e) {
       throw InputError("stdin:" + std::to_string(t.line[r]) + ": " + e.what());
     }
   }
-  std::fwrite(out.data(), 1, out.size(), stdout);
+  return in;
+}
+
+// Rows are evaluated in blocks of kRowsPerBlock, spread over threads.
+constexpr size_t kRowsPerBlock = 64;
+
+// Runs eval_block(first row, row count, thread, out) over every block of rows
+// on options.threads threads; each block writes its rows of `out` (one VecX a
+// row) and nothing else, so the output does not depend on the thread count.
+// The result is printed only once every row has succeeded, so a failure never
+// leaves partial output; the error reported is the first failing row's,
+// named by its line on stdin.
+template <typename S, typename EvalBlock>
+int evaluate_rows(const CsvTable& t, const std::string& header, const ParallelOptions& options, EvalBlock eval_block) {
+  const size_t n_rows = t.rows.size();
+  std::vector<VecX<S>> out(n_rows);
+  const size_t n_blocks = (n_rows + kRowsPerBlock - 1) / kRowsPerBlock;
+  std::vector<std::string> errors(n_blocks);  // the first failing row's message, per block
+  std::vector<bool> usage(n_blocks, false);
+  for_each_block(n_blocks, options, [&](std::size_t block, int thread) {
+    const size_t first = block * kRowsPerBlock;
+    const size_t count = std::min(kRowsPerBlock, n_rows - first);
+    size_t row = first;
+    try {
+      eval_block(first, count, thread, out, row);
+    } catch (const std::exception& e) {
+      errors[block] = "stdin:" + std::to_string(t.line[row]) + ": " + e.what();
+    }
+  });
+  for (const std::string& e : errors)
+    if (!e.empty()) throw InputError(e);
+  std::string text = header;
+  for (const VecX<S>& row : out) append_row(text, row);
+  std::fwrite(text.data(), 1, text.size(), stdout);
   return 0;
+}
+
+// One workspace per thread.
+template <typename S>
+std::vector<Workspace<S>> workspaces(const Chain<S>& model, const ParallelOptions& options) {
+  return std::vector<Workspace<S>>(static_cast<size_t>(options.threads), Workspace<S>(model));
 }
 
 // What `fd` does with the CG diagnostics: --verbose prints each row's on
@@ -133,33 +175,62 @@ struct FdReporting {
   bool verbose = false;
 };
 
+// A failed forward dynamics status (core/fd_status.hpp) as the row's error.
+void throw_if_failed(FdMethod method, const FdStatus& st) {
+  if (!st.ok())
+    throw NumericalError(std::string(fd_method_name(method)) + " failed (" + std::string(fd_failure_name(st.kind)) +
+                         "): " + st.detail);
+}
+
+// fd on the scalar reference, one row at a time, for every method.
+// With --threads 2 on a chain past the two-thread CRB crossover
+// (parallel/two_thread_crb.hpp), the paper's parallelism pays inside one
+// state instead: the rows run one after the other and each uses both threads.
 template <typename S>
-int run_fd(const Chain<double>& model_f64, FdMethod method, const FdReporting& reporting, const CsvTable& t) {
-  const Chain<S> model = model_f64.cast<S>();
-  Workspace<S> ws(model);
-  const auto cols = locate_columns(t, {{"q", model.nq()}, {"v", model.nv()}, {"tau", model.nv()}});
-  VecX<S> qdd(model.nv());
+bool use_two_thread_crb(const Chain<S>& model, const ParallelOptions& options) {
+  return std::is_same_v<S, double> && options.threads == 2 && model.n_links() >= kTwoThreadCrbMinLinks;
+}
+
+// fd on the scalar reference, one row at a time, for every method. CG and PCG
+// on two threads past the crossover take their products 𝔐p from the two-
+// thread CRB (R fixed across the iterations).
+template <typename S>
+int run_fd_reference(const Chain<S>& model, FdMethod method, const FdReporting& reporting, const CsvTable& t,
+                     const std::vector<std::vector<VecX<S>>>& in, ParallelOptions options) {
+  TwoThreadCrb two_threads;
+  const bool two_thread_cg = is_iterative(method) && use_two_thread_crb(model, options);
+  if (two_thread_cg) options.threads = 1;
+  std::vector<Workspace<S>> ws = workspaces(model, options);
+  if constexpr (std::is_same_v<S, double>) {
+    if (two_thread_cg)
+      ws[0].mass_product = [&](const VecIn<double>& p, VecOut<double> out) {
+        two_threads.mass_times(model, ws[0], p, out);
+      };
+  }
+  std::vector<CgResult> cg(in.size());
+  const int status = evaluate_rows<S>(
+      t, header_row("qdd", model.nv()), options,
+      [&](size_t first, size_t count, int thread, std::vector<VecX<S>>& out, size_t& row) {
+        for (row = first; row < first + count; ++row) {
+          out[row].resize(model.nv());
+          const std::vector<VecX<S>>& x = in[row];
+          const FdStatus st = forward_dynamics_checked<S>(method, model, ws[static_cast<size_t>(thread)], x[0], x[1],
+                                                          x[2], out[row], reporting.options);
+          throw_if_failed(method, st);
+          cg[row] = st.cg;
+        }
+      });
+  if (!is_iterative(method)) return status;
   std::string diagnostics;
   int missed = 0;
-  size_t row = 0;
-  const int status = evaluate_rows<S>(model, t, cols, header_row("qdd", model.nv()), [&](const std::vector<VecX<S>>& in) {
-    // A failed row (core/fd_status.hpp) throws; evaluate_rows names its line.
-    const FdStatus st = forward_dynamics_checked<S>(method, model, ws, in[0], in[1], in[2], qdd, reporting.options);
-    if (!st.ok())
-      throw NumericalError(std::string(fd_method_name(method)) + " failed (" + std::string(fd_failure_name(st.kind)) +
-                           "): " + st.detail);
-    const CgResult& r = st.cg;
-    if (is_iterative(method)) {
-      missed += r.converged ? 0 : 1;
-      char line[160];
-      std::snprintf(line, sizeof line, "stdin:%d: %s iterations %d residual %.3g%s\n", t.line[row],
-                    std::string(fd_method_name(method)).c_str(), r.iterations, r.residual,
-                    r.converged ? "" : " (not converged)");
-      diagnostics += line;
-    }
-    ++row;
-    return qdd;
-  });
+  for (size_t r = 0; r < cg.size(); ++r) {
+    missed += cg[r].converged ? 0 : 1;
+    char line[160];
+    std::snprintf(line, sizeof line, "stdin:%d: %s iterations %d residual %.3g%s\n", t.line[r],
+                  std::string(fd_method_name(method)).c_str(), cg[r].iterations, cg[r].residual,
+                  cg[r].converged ? "" : " (not converged)");
+    diagnostics += line;
+  }
   if (reporting.verbose) std::fputs(diagnostics.c_str(), stderr);
   else if (missed > 0)
     std::fprintf(stderr, "soadyn: warning: %s missed its tolerance on %d of %zu rows (see --verbose)\n",
@@ -167,37 +238,106 @@ int run_fd(const Chain<double>& model_f64, FdMethod method, const FdReporting& r
   return status;
 }
 
+// fd --method aba on the batched SIMD kernels (parallel/batch_eval.hpp). A
+// row whose lane comes out non-finite is redone on the reference, whose
+// status names what failed; the first such row is the error.
 template <typename S>
-int run_id(const Chain<double>& model_f64, bool crb) {
-  const Chain<S> model = model_f64.cast<S>();
+int run_fd_simd(const Chain<double>& model_f64, const Chain<S>& model, const FdReporting& reporting,
+                const CsvTable& t, const std::vector<std::vector<VecX<S>>>& in, const ParallelOptions& options) {
+  const int nv = model.nv();
+  const auto B = static_cast<int>(in.size());
+  std::vector<S> q, v, tau, qdd(static_cast<size_t>(B) * static_cast<size_t>(nv));
+  for (const std::vector<VecX<S>>& x : in) {
+    q.insert(q.end(), x[0].begin(), x[0].end());
+    v.insert(v.end(), x[1].begin(), x[1].end());
+    tau.insert(tau.end(), x[2].begin(), x[2].end());
+  }
+  const std::vector<int> failed = batch_aba_simd<S>(model_f64, B, q.data(), v.data(), tau.data(), qdd.data(), options);
   Workspace<S> ws(model);
+  return evaluate_rows<S>(t, header_row("qdd", nv), ParallelOptions{1, Backend::kSerial},
+                          [&](size_t first, size_t count, int, std::vector<VecX<S>>& out, size_t& row) {
+                            for (row = first; row < first + count; ++row)
+                              out[row] = Eigen::Map<const VecX<S>>(qdd.data() + row * static_cast<size_t>(nv), nv);
+                            auto bad = std::lower_bound(failed.begin(), failed.end(), static_cast<int>(first));
+                            for (; bad != failed.end() && *bad < static_cast<int>(first + count); ++bad) {
+                              row = static_cast<size_t>(*bad);
+                              const std::vector<VecX<S>>& x = in[row];
+                              throw_if_failed(FdMethod::kAba,
+                                              forward_dynamics_checked<S>(FdMethod::kAba, model, ws, x[0], x[1], x[2],
+                                                                          out[row], reporting.options));
+                            }
+                          });
+}
+
+template <typename S>
+int run_fd(const Chain<double>& model_f64, FdMethod method, bool simd, const FdReporting& reporting,
+           const CsvTable& t, const ParallelOptions& options) {
+  const Chain<S> model = model_f64.cast<S>();
+  const auto cols = locate_columns(t, {{"q", model.nq()}, {"v", model.nv()}, {"tau", model.nv()}});
+  const auto in = gather_rows(model, t, cols);
+  return simd ? run_fd_simd<S>(model_f64, model, reporting, t, in, options)
+              : run_fd_reference<S>(model, method, reporting, t, in, options);
+}
+
+// id: Newton–Euler (Eq. 17), or the CRB inverse dynamics (Lemma 2, Eq. 29).
+// With --method crb --threads 2 on a chain of at least kTwoThreadCrbMinLinks
+// links, each row runs its y and α recursions on two threads
+// (parallel/two_thread_crb.hpp); otherwise the threads take rows.
+template <typename S>
+int run_id(const Chain<double>& model_f64, bool crb, const ParallelOptions& options) {
+  const Chain<S> model = model_f64.cast<S>();
   const CsvTable t = read_csv(std::cin, "stdin");
   const auto cols = locate_columns(t, {{"q", model.nq()}, {"v", model.nv()}, {"qdd", model.nv()}});
-  VecX<S> tau(model.nv());
-  return evaluate_rows<S>(model, t, cols, header_row("tau", model.nv()), [&](const std::vector<VecX<S>>& in) {
-    if (crb) crb_inverse_dynamics(model, ws, in[0], in[1], in[2], tau);
-    else rnea(model, ws, in[0], in[1], in[2], tau);
-    return tau;
-  });
+  const auto in = gather_rows(model, t, cols);
+  const std::string header = header_row("tau", model.nv());
+  if constexpr (std::is_same_v<S, double>) {
+    if (crb && use_two_thread_crb(model, options)) {
+      TwoThreadCrb two_threads;
+      Workspace<double> ws(model);
+      return evaluate_rows<S>(t, header, ParallelOptions{1, options.backend},
+                              [&](size_t first, size_t count, int, std::vector<VecX<S>>& out, size_t& row) {
+                                for (row = first; row < first + count; ++row) {
+                                  out[row].resize(model.nv());
+                                  const std::vector<VecX<S>>& x = in[row];
+                                  two_threads.inverse_dynamics(model, ws, x[0], x[1], x[2], out[row]);
+                                }
+                              });
+    }
+  }
+  std::vector<Workspace<S>> ws = workspaces(model, options);
+  return evaluate_rows<S>(t, header, options,
+                          [&](size_t first, size_t count, int thread, std::vector<VecX<S>>& out, size_t& row) {
+                            Workspace<S>& w = ws[static_cast<size_t>(thread)];
+                            for (row = first; row < first + count; ++row) {
+                              out[row].resize(model.nv());
+                              const std::vector<VecX<S>>& x = in[row];
+                              if (crb) crb_inverse_dynamics(model, w, x[0], x[1], x[2], out[row]);
+                              else rnea(model, w, x[0], x[1], x[2], out[row]);
+                            }
+                          });
 }
 
 // An nv × nv matrix of q per row (mass, minv), printed row-major as m<i>_<j>.
 template <typename S, typename Fill>
 int run_matrix(const Chain<double>& model_f64, Fill fill) {
   const Chain<S> model = model_f64.cast<S>();
-  Workspace<S> ws(model);
   const CsvTable t = read_csv(std::cin, "stdin");
   const auto cols = locate_columns(t, {{"q", model.nq()}});
+  const auto in = gather_rows(model, t, cols);
   const int n = model.nv();
   std::string header;
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) header += (header.empty() ? "m" : ",m") + std::to_string(i) + "_" + std::to_string(j);
+  Workspace<S> ws(model);
   MatX<S> M(n, n);
   using RowMajor = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  return evaluate_rows<S>(model, t, cols, header + "\n", [&](const std::vector<VecX<S>>& in) {
-    fill(model, ws, in[0], M);
-    return Eigen::Map<const VecX<S>>(RowMajor(M).data(), n * n).eval();
-  });
+  return evaluate_rows<S>(t, header + "\n", ParallelOptions{1, Backend::kSerial},
+                          [&](size_t first, size_t count, int, std::vector<VecX<S>>& out, size_t& row) {
+                            for (row = first; row < first + count; ++row) {
+                              fill(model, ws, in[row][0], M);
+                              out[row] = Eigen::Map<const VecX<S>>(RowMajor(M).data(), n * n);
+                            }
+                          });
 }
 
 template <typename S>
@@ -247,7 +387,11 @@ int cmd_fd(const Args& args) {
     std::fprintf(stderr, "soadyn: %s in %s as requested (--method auto chooses)\n",
                  std::string(fd_method_name(method)).c_str(), f32 ? "f32" : "f64");
   }
-  return f32 ? run_fd<float>(model, method, reporting, t) : run_fd<double>(model, method, reporting, t);
+  // The batched SIMD kernels are the AB algorithm: the default for aba.
+  const bool simd = use_simd_impl(args, true, method == FdMethod::kAba, "runs only --method aba");
+  const ParallelOptions par = parallel_options(args);
+  return f32 ? run_fd<float>(model, method, simd, reporting, t, par)
+             : run_fd<double>(model, method, simd, reporting, t, par);
 }
 
 int cmd_id(const Args& args) {
@@ -256,7 +400,8 @@ int cmd_id(const Args& args) {
     throw UsageError("unknown inverse dynamics method '" + method + "' (expected rnea|crb)");
   const Chain<double> model = load_model_option(args);
   const bool crb = method == "crb";
-  return use_float(args) ? run_id<float>(model, crb) : run_id<double>(model, crb);
+  const ParallelOptions par = parallel_options(args);
+  return use_float(args) ? run_id<float>(model, crb, par) : run_id<double>(model, crb, par);
 }
 
 int cmd_mass(const Args& args) {

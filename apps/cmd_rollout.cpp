@@ -189,11 +189,8 @@ Setup prepare(const Args& args, int rank, int ranks) {
   o.steps = static_cast<int>(steps);
   o.integrator = parse_integrator(args.get("integrator", "semi-implicit"));
   o.precision = use_float(args) ? Precision::kF32 : Precision::kF64;
-  o.parallel.threads = static_cast<int>(args.integer("threads", 1, 1));
-  if (args.has("backend")) o.parallel.backend = parse_backend(args.get("backend", ""));
-  const std::string impl = args.get("impl", "simd");
-  if (impl != "simd" && impl != "reference") throw UsageError("unknown --impl '" + impl + "' (expected reference|simd)");
-  o.use_simd = impl == "simd";
+  o.parallel = parallel_options(args);
+  o.use_simd = use_simd_impl(args, true, true, "");
   o.record_every = static_cast<int>(args.integer("record-every", 0, 0));
   s.out = args.get("out", "");
   if (!s.out.empty() && !ends_with(s.out, ".npy") && !ends_with(s.out, ".csv"))

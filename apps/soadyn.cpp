@@ -1,16 +1,17 @@
 // soadyn: the command line of the soadyn dynamics engine.
 //
 //   soadyn info  --model FILE
-//   soadyn fd    --model FILE [--method M] [--precision f64|f32] [--gravity gx,gy,gz]
+//   soadyn fd    --model FILE [--method M] [--impl simd|reference] [--precision f64|f32]
+//                [--threads T] [--backend tbb|openmp|serial] [--gravity gx,gy,gz]
 //                [--tol T] [--max-iter K] [--verbose]   (cg, pcg)
-//   soadyn id    --model FILE [--method rnea|crb] …
+//   soadyn id    --model FILE [--method rnea|crb] [--threads T] …
 //   soadyn mass  --model FILE [--method crb|direct|symmetric] …
 //   soadyn minv  --model FILE …
-//   soadyn bench fd --model FILE --batch B [--precision f64|f32] [--seconds S]
+//   soadyn bench fd --model FILE --batch B [--precision f64|f32] [--threads T] [--backend B] [--seconds S]
 //   soadyn rollout --model FILE --batch B --steps T --dt DT [--integrator I] [--controls F] [--out F] …
 //
 // fd, id, mass and minv read CSV with a header on stdin and write CSV on stdout
-// (docs/cli.md). Errors print one line on stderr and exit nonzero: 2 for bad
+// (README.md, "The command line"). Errors print one line on stderr and exit nonzero: 2 for bad
 // usage, 1 for bad models or data.
 #include <cstdio>
 #include <iostream>
@@ -25,11 +26,14 @@ constexpr const char* kUsage =
     "usage: soadyn <info|fd|id|mass|minv|bench|rollout> --model FILE [options]\n"
     "  info   nq, nv and the joints in chain order (base to tip)\n"
     "  fd     forward dynamics: CSV q*,v*,tau* on stdin -> qdd* on stdout\n"
-    "         --method aba|cholesky|cholesky-direct|cholesky-symmetric|cg|pcg|innovations|minv\n"
+    "         --method aba|cholesky|cholesky-direct|cholesky-symmetric|cg|pcg|innovations|minv|auto\n"
+    "         --impl simd|reference (aba: simd by default)  --threads T  --backend tbb|openmp|serial\n"
     "  id     inverse dynamics: CSV q*,v*,qdd* on stdin -> tau* on stdout\n"
+    "         --method rnea|crb  --threads T (crb on >= 256 links: the y/alpha passes on 2 threads)\n"
     "  mass   mass matrix: CSV q* on stdin -> m<i>_<j> row-major on stdout\n"
     "  minv   inverse mass matrix (Lemma 6): CSV q* on stdin -> m<i>_<j> row-major on stdout\n"
-    "  bench  bench fd: time batched forward dynamics, print one JSON line\n"
+    "  bench  bench fd --batch B [--precision f64|f32] [--threads T]: time batched forward dynamics,\n"
+    "         print one JSON line\n"
     "  rollout  batch rollout: --batch B --steps T --dt DT [--integrator semi-implicit|rk4|euler]\n"
     "           [--precision f64|f32] [--threads K] [--controls F.npy|csv] [--record-every k --out F.npy|csv]\n";
 

@@ -18,6 +18,7 @@ class SimdDynamics final : public BlockDynamics<S> {
       : model_(model), fallback_(make_reference_dynamics(model.cast<S>(), threads)),
         name_(simd::isa_name(simd::active_isa())) {
     for (int t = 0; t < threads; ++t) ws_.emplace_back(model_);
+    zeros_.resize(ws_.size());  // here, not in gravity(): threads call that concurrently
   }
 
   void forward(const S* q, const S* v, const S* tau, S* qdd, std::size_t count, std::ptrdiff_t stride,
@@ -47,7 +48,6 @@ class SimdDynamics final : public BlockDynamics<S> {
     return {p, rows, n, stride};
   }
   std::vector<S>& zeros_for(int thread, std::size_t count, std::ptrdiff_t stride) {
-    if (zeros_.size() < ws_.size()) zeros_.resize(ws_.size());
     std::vector<S>& z = zeros_[static_cast<std::size_t>(thread)];
     const std::size_t need = static_cast<std::size_t>(model_.nv()) * static_cast<std::size_t>(stride) + count;
     if (z.size() < need) z.assign(need, S(0));

@@ -73,11 +73,11 @@ TEST_F(Cli, InfoListsTheJoints) {
   EXPECT_TRUE(r.err.empty());
 }
 
-// fd prints qdd0..qdd6 with %.17g — every double round-trips exactly — and
-// runs the same aba as the library on the same input bits, so its numbers
-// equal the in-process result exactly.
+// fd --impl reference prints qdd0..qdd6 with %.17g — every double
+// round-trips exactly — and runs the same aba as the library on the same
+// input bits, so its numbers equal the in-process result exactly.
 TEST_F(Cli, ForwardDynamicsPrintsSeventeenSignificantDigits) {
-  const CliResult r = run_cli("fd " + kPanda, fd_input());
+  const CliResult r = run_cli("fd --impl reference " + kPanda, fd_input());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   ASSERT_EQ(r.out.substr(0, r.out.find('\n') + 1), header({{"qdd", 7}}));
   const CsvTable t = parse_csv(r.out, "stdout");
@@ -173,6 +173,7 @@ TEST_F(Cli, SinglePrecisionIsCloseButNotIdentical) {
   EXPECT_EQ(run_cli("fd --precision f16 " + kPanda, fd_input()).exit_code, 2);
 }
 
+
 // Without gravity a Panda at rest needs no torque, exactly; with it, it does.
 TEST_F(Cli, GravityOption) {
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(7);
@@ -226,6 +227,96 @@ TEST_F(Cli, ErrorsAreOneLineWithANonzeroExitCode) {
   const CliResult unknown = run_cli("dance " + kPanda, "");
   expect_one_line_error(unknown, "unknown command 'dance'");
   EXPECT_EQ(unknown.exit_code, 2);  // usage errors exit with 2
+}
+
+void expect_usage_error(const CliResult& r, const std::string& part) {
+  EXPECT_EQ(r.exit_code, 2);
+  expect_one_line_error(r, part);
+}
+
+// 200 random Panda states: more rows than one block of the row evaluation.
+std::string many_fd_rows(const Chain<double>& model, int rows) {
+  std::string in = header({{"q", 7}, {"v", 7}, {"tau", 7}});
+  for (int i = 0; i < rows; ++i) {
+    const RandomState s = random_state(model, 1000 + static_cast<std::uint64_t>(i));
+    in += row({&s.q, &s.v, &s.u});
+  }
+  return in;
+}
+
+// fd --method aba runs the batched SIMD kernels by default; they agree with
+// the reference within 1e-12 relative per row (the bound of
+// tests/simd/aba_equivalence_test.cpp for the arms), and --threads changes no
+// bit of either.
+TEST_F(Cli, FdSimdAgreesWithTheReferenceAndThreadsChangeNoBit) {
+  const std::string in = many_fd_rows(panda, 200);
+  const CliResult simd = run_cli("fd " + kPanda, in);
+  const CliResult reference = run_cli("fd --impl reference " + kPanda, in);
+  ASSERT_EQ(simd.exit_code, 0) << simd.err;
+  ASSERT_EQ(reference.exit_code, 0) << reference.err;
+  const CsvTable a = parse_csv(simd.out, "simd");
+  const CsvTable b = parse_csv(reference.out, "reference");
+  ASSERT_EQ(a.rows.size(), 200u);
+  ASSERT_EQ(b.rows.size(), 200u);
+  for (size_t i = 0; i < a.rows.size(); ++i)
+    EXPECT_TRUE(is_near(Eigen::Map<const Eigen::VectorXd>(a.rows[i].data(), 7),
+                        Eigen::Map<const Eigen::VectorXd>(b.rows[i].data(), 7), 1e-12));
+  for (const char* threads : {"2", "3"}) {
+    SCOPED_TRACE(threads);
+    EXPECT_EQ(run_cli("fd --threads " + std::string(threads) + " " + kPanda, in).out, simd.out);
+    EXPECT_EQ(run_cli("fd --impl reference --backend openmp --threads " + std::string(threads) + " " + kPanda, in).out,
+              reference.out);
+  }
+  expect_usage_error(run_cli("fd --impl simd --method cholesky " + kPanda, in), "--impl simd runs only --method aba");
+  expect_usage_error(run_cli("fd --threads 0 " + kPanda, in), "--threads must be at least 1");
+  expect_usage_error(run_cli("fd --backend cuda " + kPanda, in), "cuda");
+}
+
+// A chain of `n` revolute links as URDF, written to a temporary file.
+std::string long_chain_urdf(int n) {
+  std::string urdf = "<robot name=\"chain" + std::to_string(n) + "\">\n";
+  const std::string inertial =
+      "<inertial><mass value=\"1\"/><origin xyz=\"0 0 0.05\"/>"
+      "<inertia ixx=\"0.01\" iyy=\"0.01\" izz=\"0.005\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial>";
+  for (int k = 0; k <= n; ++k) urdf += "<link name=\"l" + std::to_string(k) + "\">" + inertial + "</link>\n";
+  for (int k = 1; k <= n; ++k)
+    urdf += "<joint name=\"j" + std::to_string(k) + "\" type=\"continuous\"><parent link=\"l" + std::to_string(k - 1) +
+            "\"/><child link=\"l" + std::to_string(k) + "\"/><origin xyz=\"0 0 0.1\"/><axis xyz=\"" +
+            (k % 2 ? "0 1 0" : "1 0 0") + "\"/></joint>\n";
+  const std::string path = ::testing::TempDir() + "soadyn_chain" + std::to_string(n) + "_" + std::to_string(getpid()) + ".urdf";
+  std::ofstream(path) << urdf << "</robot>\n";
+  return path;
+}
+
+// id --threads spreads rows; id --method crb --threads 2 on a chain past the
+// crossover (kTwoThreadCrbMinLinks) runs each row's y and α recursions on two
+// threads, and fd --method pcg --threads 2 its 𝔐p products. None changes a
+// bit of the output.
+TEST_F(Cli, IdThreadsAndTwoThreadCrbChangeNoBit) {
+  const int n = 300;
+  const std::string path = long_chain_urdf(n);
+  const Chain<double> chain = load_model(path);
+  std::string in = header({{"q", n}, {"v", n}, {"qdd", n}});
+  for (int i = 0; i < 3; ++i) {
+    const RandomState s = random_state(chain, 50 + static_cast<std::uint64_t>(i));
+    in += row({&s.q, &s.v, &s.u});
+  }
+  const std::string model = " --model '" + path + "'";
+  for (const char* method : {"rnea", "crb"}) {
+    SCOPED_TRACE(method);
+    const CliResult one = run_cli("id --method " + std::string(method) + model, in);
+    ASSERT_EQ(one.exit_code, 0) << one.err;
+    EXPECT_EQ(parse_csv(one.out, "id").rows.size(), 3u);
+    EXPECT_EQ(run_cli("id --threads 2 --method " + std::string(method) + model, in).out, one.out);
+  }
+  // PCG takes its products 𝔐p from the two-thread CRB on this chain.
+  std::string fd_in = header({{"q", n}, {"v", n}, {"tau", n}});
+  const RandomState s = random_state(chain, 60);
+  fd_in += row({&s.q, &s.v, &s.u});
+  const CliResult one = run_cli("fd --method pcg --tol 1e-8 --max-iter 5000" + model, fd_in);
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  EXPECT_EQ(run_cli("fd --method pcg --tol 1e-8 --max-iter 5000 --threads 2" + model, fd_in).out, one.out);
+  std::remove(path.c_str());
 }
 
 }  // namespace

@@ -58,7 +58,11 @@ TEST(ForEachBlock, BothThreadedBackendsAreBuiltHere) {
   // Debian 12 ships oneTBB and OpenMP; a build missing either would silently
   // lose a backend the docs promise.
   EXPECT_NO_THROW(parse_backend("tbb"));
+#if defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "the ThreadSanitizer build leaves OpenMP out: libgomp is not instrumented";
+#else
   EXPECT_NO_THROW(parse_backend("openmp"));
+#endif
 }
 
 }  // namespace
