@@ -25,22 +25,29 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(tinyxml2 REQUIRED)
 
 # Warnings for soadyn's own targets (never -ffast-math, never -march=native).
+# The static libraries name it in their link interface, so it is exported too,
+# empty outside this build tree.
 add_library(soadyn_warnings INTERFACE)
 # GCC 12 reports false positives that are off for GCC: -Warray-bounds inside
 # Eigen's SSE loads of float 3-vectors, and -Wrestrict inside std::string
 # concatenation (GCC bug 105329).
-target_compile_options(soadyn_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+target_compile_options(soadyn_warnings INTERFACE $<BUILD_INTERFACE:-Wall -Wextra -Wpedantic -Wshadow
                        $<$<CXX_COMPILER_ID:GNU>:-Wno-array-bounds -Wno-restrict>
-                       $<$<BOOL:${SOADYN_WERROR}>:-Werror>)
+                       $<$<BOOL:${SOADYN_WERROR}>:-Werror>>)
 
 add_subdirectory(core)
 add_subdirectory(io)
 add_subdirectory(parallel)
 add_subdirectory(simd)
+# soadyn::soadyn: the four libraries, what find_package(soadyn) users link.
+add_library(soadyn_all INTERFACE)
+add_library(soadyn::soadyn ALIAS soadyn_all)
+target_link_libraries(soadyn_all INTERFACE soadyn::core soadyn::io soadyn::simd soadyn::parallel)
 add_subdirectory(apps)
 if(SOADYN_BUILD_PYTHON)
   add_subdirectory(python)
 endif()
+include(cmake/install.cmake)
 
 if(SOADYN_BUILD_TESTS)
   enable_testing()

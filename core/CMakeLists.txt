@@ -22,3 +22,5 @@ add_library(soadyn::core ALIAS soadyn_core)
 target_include_directories(soadyn_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/soadyn>)
 target_link_libraries(soadyn_core PUBLIC Eigen3::Eigen PRIVATE soadyn_warnings)
+# The headers are C++20 (std::type_identity, requires): users compile them as such.
+target_compile_features(soadyn_core PUBLIC cxx_std_20)

@@ -16,5 +16,12 @@ pybind11_add_module(_soadyn MODULE NO_EXTRAS soadyn_module.cpp)
 target_link_libraries(_soadyn PRIVATE soadyn::core soadyn::io soadyn::parallel)
 set_target_properties(_soadyn PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/soadyn)
 configure_file(soadyn/__init__.py ${CMAKE_BINARY_DIR}/python/soadyn/__init__.py COPYONLY)
+# Installed as <prefix>/lib/python3.X/<site-packages or dist-packages, as the
+# interpreter names it>/soadyn: on Debian, prefix /usr/local is on sys.path.
+cmake_path(GET Python_SITEARCH FILENAME soadyn_site_dir)
+set(SOADYN_INSTALL_PYTHONDIR lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/${soadyn_site_dir}
+    CACHE STRING "Where `cmake --install` puts the soadyn Python package, relative to the prefix")
+install(TARGETS _soadyn LIBRARY DESTINATION ${SOADYN_INSTALL_PYTHONDIR}/soadyn)
+install(FILES soadyn/__init__.py DESTINATION ${SOADYN_INSTALL_PYTHONDIR}/soadyn)
 set(SOADYN_PYTHON_DIR ${CMAKE_BINARY_DIR}/python PARENT_SCOPE)
 set(SOADYN_PYTHON_EXECUTABLE ${Python_EXECUTABLE} PARENT_SCOPE)

@@ -17,8 +17,6 @@ add_library(soadyn::simd ALIAS soadyn_simd)
 get_target_property(SOADYN_XSIMD_INCLUDE xsimd INTERFACE_INCLUDE_DIRECTORIES)
 target_include_directories(soadyn_simd SYSTEM PRIVATE ${SOADYN_XSIMD_INCLUDE})
 target_link_libraries(soadyn_simd PUBLIC soadyn::core PRIVATE soadyn_warnings)
-# For tests/simd/isa_test.cpp, which inspects the per-ISA objects' symbols.
-target_compile_definitions(soadyn_simd INTERFACE SOADYN_SIMD_ARCHIVE="$<TARGET_FILE:soadyn_simd>")
 
 # The kernels are written as a·b + c; let g++ fuse them where the ISA has FMA
 # (the reference core/ is built without it, so the two differ in the last bits).

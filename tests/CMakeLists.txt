@@ -1,6 +1,6 @@
 # GoogleTest suites, one executable per source folder (tests/<folder>/*_test.cpp
 # are globbed, so adding a test is adding a file). ctest labels: unit, simd,
-# parallel, slow, bench_smoke, python, mpi.
+# parallel, slow, bench_smoke, python, mpi, install.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -30,6 +30,8 @@ soadyn_test_suite(soadyn_apps_tests FOLDER apps LABEL unit LIBS soadyn::simd)
 soadyn_test_suite(soadyn_slow_tests FOLDER slow LABEL slow)
 if(TARGET soadyn_simd)
   soadyn_test_suite(soadyn_simd_tests FOLDER simd LABEL simd LIBS soadyn::simd)
+  # For tests/simd/isa_test.cpp, which inspects the per-ISA objects' symbols.
+  target_compile_definitions(soadyn_simd_tests PRIVATE SOADYN_SIMD_ARCHIVE="$<TARGET_FILE:soadyn_simd>")
 endif()
 soadyn_test_suite(soadyn_parallel_tests FOLDER parallel LABEL parallel LIBS soadyn::parallel)
 if(SOADYN_MPI)
@@ -45,3 +47,14 @@ if(SOADYN_PYTHON_DIR)
   set_tests_properties(python_bindings PROPERTIES LABELS python
     ENVIRONMENT "PYTHONPATH=${SOADYN_PYTHON_DIR};SOADYN_MODELS_DIR=${PROJECT_SOURCE_DIR}/models")
 endif()
+
+# The installed tree: `cmake --install` into a scratch prefix, then build and
+# run the tests/install/ project against it with find_package(soadyn).
+add_test(NAME install_consumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DCONFIG=$<CONFIG>
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
+                 -DGENERATOR=${CMAKE_GENERATOR} -DMAKE_PROGRAM=${CMAKE_MAKE_PROGRAM}
+                 -DCXX_COMPILER=${CMAKE_CXX_COMPILER} "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
+                 "-DPYTHON=${SOADYN_PYTHON_EXECUTABLE}" "-DPYTHON_DIR=${SOADYN_INSTALL_PYTHONDIR}"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install/run_consumer.cmake)
+set_tests_properties(install_consumer PROPERTIES LABELS install)

@@ -1,0 +1,7 @@
+# A program built against an installed soadyn (tests/install/run_consumer.cmake).
+cmake_minimum_required(VERSION 3.25)
+project(soadyn_consumer LANGUAGES CXX)
+
+find_package(soadyn 0.1 REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE soadyn::soadyn)
