@@ -89,28 +89,6 @@ std::string header_row(const std::string& prefix, int count) {
   return h + "\n";
 }
 
-// The quaternions of spherical and free joints in q must have unit norm to
-// within kQuaternionTolerance: rejected, not normalised, as the rollout does
-// (docs/robustness.md), so that a typo in a state is an error and not a
-// silently different rotation.
-constexpr double kQuaternionTolerance = 1e-6;
-
-template <typename S>
-void check_unit_quaternions(const Chain<S>& model, const VecX<S>& q) {
-  for (const Link<S>& l : model.links()) {
-    if (l.joint.type != JointType::kSpherical && l.joint.type != JointType::kFree) continue;
-    const int first = l.joint.iq + (l.joint.type == JointType::kFree ? 3 : 0);
-    const double norm = static_cast<double>(q.segment(first, 4).norm());
-    if (!(std::abs(norm - 1.0) <= kQuaternionTolerance)) {
-      char text[64];
-      std::snprintf(text, sizeof text, "%.9g", norm);
-      throw InputError("columns q" + std::to_string(first) + "..q" + std::to_string(first + 3) +
-                       ": the quaternion (w, x, y, z) of joint '" + l.joint_name + "' has norm " + text +
-                       "; unit quaternions are required (|norm - 1| <= 1e-6)");
-    }
-  }
-}
-
 // The rows of a CSV table as inputs, parsed and checked before any work:
 // in[r][g] is column group g of row r (group 0 is q).
 template <typename S>
@@ -120,7 +98,7 @@ std::vector<std::vector<VecX<S>>> gather_rows(const Chain<S>& model, const CsvTa
   for (size_t r = 0; r < t.rows.size(); ++r) {
     for (const std::vector<int>& c : cols) in[r].push_back(gather<S>(t.rows[r], c));
     try {
-      check_unit_quaternions(model, in[r][0]);
+      check_unit_quaternions(model, in[r][0].data());  // core/chain.hpp
     } catch (const std::exception& e) {
       throw InputError("stdin:" + std::to_string(t.line[r]) + ": " + e.what());
     }

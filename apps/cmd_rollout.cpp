@@ -187,7 +187,11 @@ Setup prepare(const Args& args, int rank, int ranks) {
   o.dt = args.real("dt", 1e-3);
   if (!(o.dt > 0)) throw UsageError("--dt must be positive");
   o.steps = static_cast<int>(steps);
-  o.integrator = parse_integrator(args.get("integrator", "semi-implicit"));
+  try {
+    o.integrator = parse_integrator(args.get("integrator", "semi-implicit"));
+  } catch (const InputError& e) {
+    throw UsageError(e.what());
+  }
   o.precision = use_float(args) ? Precision::kF32 : Precision::kF64;
   o.parallel = parallel_options(args);
   o.use_simd = use_simd_impl(args, true, true, "");
@@ -195,6 +199,10 @@ Setup prepare(const Args& args, int rank, int ranks) {
   s.out = args.get("out", "");
   if (!s.out.empty() && !ends_with(s.out, ".npy") && !ends_with(s.out, ".csv"))
     throw UsageError("--out must name a .npy or .csv file");
+  // Before the run, not after it: a long rollout must not end in "cannot write".
+  const std::filesystem::path out_dir = std::filesystem::path(s.out).parent_path();
+  if (!s.out.empty() && !out_dir.empty() && !std::filesystem::is_directory(out_dir))
+    throw InputError(s.out + ": cannot write the file (no directory " + out_dir.string() + ")");
   if (batch * std::max<long long>(1, o.record_every ? steps / o.record_every : 1) * (s.model.nq() + s.model.nv()) >
       (1LL << 31))
     throw UsageError("the recorded output would exceed 16 GiB; record less often (--record-every) or fewer states");

@@ -1,6 +1,7 @@
 #include "core/chain.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <set>
 #include <sstream>
 
@@ -211,6 +212,25 @@ template class Chain<long double>;
 template class ChainBuilder<float>;
 template class ChainBuilder<double>;
 template class ChainBuilder<long double>;
+template <typename S>
+void check_unit_quaternions(const Chain<S>& model, const S* q) {
+  for (const Link<S>& l : model.links()) {
+    if (l.joint.type != JointType::kSpherical && l.joint.type != JointType::kFree) continue;
+    const int first = l.joint.iq + (l.joint.type == JointType::kFree ? 3 : 0);
+    const S* w = q + first;
+    const double norm = std::sqrt(static_cast<double>(w[0] * w[0] + w[1] * w[1] + w[2] * w[2] + w[3] * w[3]));
+    if (std::abs(norm - 1.0) <= kQuaternionTolerance) continue;
+    char text[32];
+    std::snprintf(text, sizeof text, "%.9g", norm);
+    throw InputError("the quaternion (w, x, y, z) of joint '" + l.joint_name + "' (q" + std::to_string(first) + "..q" +
+                     std::to_string(first + 3) + ") has norm " + text +
+                     "; unit quaternions are required (|norm - 1| <= 1e-6)");
+  }
+}
+
+template void check_unit_quaternions(const Chain<float>&, const float*);
+template void check_unit_quaternions(const Chain<double>&, const double*);
+template void check_unit_quaternions(const Chain<long double>&, const long double*);
 template Chain<float> Chain<double>::cast<float>() const;
 template Chain<long double> Chain<double>::cast<long double>() const;
 template Chain<double> Chain<double>::cast<double>() const;

@@ -131,4 +131,14 @@ class ChainBuilder {
 template <typename S>
 void validate_inertia(const RigidInertia<S>& inertia, const std::string& where);
 
+// The quaternions (w, x, y, z) of the spherical and free joints in q must
+// have unit norm to within kQuaternionTolerance: they are rejected, not
+// normalised, so that a typo in a state is an error and not a silently
+// different rotation. Throws InputError "the quaternion (w, x, y, z) of joint
+// 'j' (q3..q6) has norm 0.5; unit quaternions are required (|norm - 1| <= 1e-6)";
+// callers prefix where q came from.
+inline constexpr double kQuaternionTolerance = 1e-6;
+template <typename S>
+void check_unit_quaternions(const Chain<S>& model, const S* q);
+
 }  // namespace soadyn

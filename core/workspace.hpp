@@ -13,6 +13,21 @@
 
 namespace soadyn {
 
+// A Cholesky factorization used as scratch. Eigen 3.4's LLT leaves its
+// status uninitialised until compute(), so copying an unused one reads an
+// indeterminate enum (UBSan: "not a valid value for type
+// 'ComputationInfo'"); a copy gets storage of the same size and no factor,
+// and assignment keeps the target's own (it is scratch).
+template <typename S>
+struct ScratchLlt : Eigen::LLT<MatX<S>> {
+  explicit ScratchLlt(Eigen::Index n) : Eigen::LLT<MatX<S>>(n), n_(n) {}
+  ScratchLlt(const ScratchLlt& other) : ScratchLlt(other.n_) {}
+  ScratchLlt& operator=(const ScratchLlt&) { return *this; }
+
+ private:
+  Eigen::Index n_;
+};
+
 template <typename S>
 struct Workspace {
   explicit Workspace(const Chain<S>& model);
@@ -34,7 +49,7 @@ struct Workspace {
   // Joint-space scratch.
   VecX<S> zero_nv, bias;
   MatX<S> mass_matrix;
-  Eigen::LLT<MatX<S>> llt;
+  ScratchLlt<S> llt;
   // CRB inverse dynamics (Eq. 29): the correction force y(k).
   std::vector<Vec6<S>> y;
   // Innovations factorization (Eq. 45, 54): D(k) = H P H*.

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <exception>
+#include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -90,6 +92,20 @@ class FirstError {
   std::exception_ptr error_;
 };
 
+#if SOADYN_HAVE_TBB
+// One arena per thread count, made on first use and kept: making one per call
+// cost more than the second thread saves on a 4096-state Panda sweep
+// (bench/parallel_bench.cpp). Callers on several threads may share an arena;
+// TBB keeps the slot indices of the threads inside it distinct.
+tbb::task_arena& arena_for(int threads) {
+  static std::mutex mutex;
+  static std::map<int, std::unique_ptr<tbb::task_arena>> arenas;
+  const std::lock_guard<std::mutex> lock(mutex);
+  std::unique_ptr<tbb::task_arena>& arena = arenas[threads];
+  if (!arena) arena = std::make_unique<tbb::task_arena>(threads);
+  return *arena;
+}
+#endif
 }  // namespace
 
 void for_each_block(std::size_t n_blocks, const ParallelOptions& options, const BlockBody& body) {
@@ -106,8 +122,7 @@ void for_each_block(std::size_t n_blocks, const ParallelOptions& options, const 
     case Backend::kSerial: break;
     case Backend::kTbb: {
 #if SOADYN_HAVE_TBB
-      tbb::task_arena arena(threads);
-      arena.execute([&] {
+      arena_for(threads).execute([&] {
         tbb::parallel_for(
             tbb::blocked_range<std::size_t>(0, n_blocks, 1),
             [&](const tbb::blocked_range<std::size_t>& r) {

@@ -70,14 +70,10 @@ void validate(const Chain<double>& model, int batch, const double* q0, const dou
     for (std::size_t j = 0; j < nv; ++j)
       if (!std::isfinite(v[j]))
         throw InputError("v0[" + std::to_string(b) + ", " + std::to_string(j) + "] is not finite");
-    for (const Link<double>& l : model.links()) {
-      const int quat = l.joint.type == JointType::kSpherical ? 0 : l.joint.type == JointType::kFree ? 3 : -1;
-      if (quat < 0) continue;
-      const double* w = q + l.joint.iq + quat;
-      const double norm = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2] + w[3] * w[3]);
-      if (std::abs(norm - 1.0) > 1e-6)
-        throw InputError("q0[" + std::to_string(b) + "]: the quaternion of joint '" + l.joint_name +
-                         "' has norm " + std::to_string(norm) + " (unit quaternions required)");
+    try {
+      check_unit_quaternions(model, q);
+    } catch (const InputError& e) {
+      throw InputError("q0[" + std::to_string(b) + "]: " + e.what());
     }
   }
   if (c.open_loop) {

@@ -13,6 +13,8 @@
 // instruction-set flags is never merged by the linker (simd/README.md).
 #pragma once
 
+#include <cmath>
+
 #ifndef SOADYN_SIMD_NS
 #error "define SOADYN_SIMD_NS (this translation unit's kernel namespace) before including simd/kernels/"
 #endif
@@ -47,7 +49,14 @@ struct LaneOps<double> {
   static constexpr int kWidth = 1;
   static double load(const double* p) { return *p; }
   static void store(double* p, double x) { *p = x; }
-  static void sincos(double x, double& s, double& c) { __builtin_sincos(x, &s, &c); }
+  static void sincos(double x, double& s, double& c) {
+#if defined(__clang__)  // no __builtin_sincos; libm's sin and cos give the same bits
+    s = std::sin(x);
+    c = std::cos(x);
+#else
+    __builtin_sincos(x, &s, &c);
+#endif
+  }
   static double sqrt(double x) { return __builtin_sqrt(x); }
   static bool any_nonpositive(double x) { return x <= 0.0; }
 };
@@ -58,7 +67,14 @@ struct LaneOps<float> {
   static constexpr int kWidth = 1;
   static float load(const float* p) { return *p; }
   static void store(float* p, float x) { *p = x; }
-  static void sincos(float x, float& s, float& c) { __builtin_sincosf(x, &s, &c); }
+  static void sincos(float x, float& s, float& c) {
+#if defined(__clang__)
+    s = std::sin(x);
+    c = std::cos(x);
+#else
+    __builtin_sincosf(x, &s, &c);
+#endif
+  }
   static float sqrt(float x) { return __builtin_sqrtf(x); }
   static bool any_nonpositive(float x) { return x <= 0.0f; }
 };

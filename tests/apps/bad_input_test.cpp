@@ -175,15 +175,15 @@ TEST(BadInput, StatesOnStdin) {
        q7 + "," + v6 + ",tau0,tau1,tau2,tau3,tau4,tau5\n0,0,0,1,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n"
                       "0,0,0,0.5,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n",
        1,
-       "stdin:3: columns q3..q6: the quaternion (w, x, y, z) of joint 'free' has norm 0.5; unit quaternions are "
+       "stdin:3: the quaternion (w, x, y, z) of joint 'free' (q3..q6) has norm 0.5; unit quaternions are "
        "required (|norm - 1| <= 1e-6)"},
       {"zero quaternion (id)", "id" + kFloating,
        q7 + "," + v6 + ",qdd0,qdd1,qdd2,qdd3,qdd4,qdd5\n0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0,0\n", 1,
-       "stdin:2: columns q3..q6: the quaternion (w, x, y, z) of joint 'free' has norm 0;"},
+       "stdin:2: the quaternion (w, x, y, z) of joint 'free' (q3..q6) has norm 0;"},
       {"quaternion off by 1e-5 (mass)", "mass" + kFloating, q7 + "\n0,0,0,1.00001,0,0,0\n", 1,
-       "stdin:2: columns q3..q6: the quaternion (w, x, y, z) of joint 'free' has norm 1.00001;"},
+       "stdin:2: the quaternion (w, x, y, z) of joint 'free' (q3..q6) has norm 1.00001;"},
       {"quaternion off by 1e-5 (f32 minv)", "minv --precision f32" + kFloating, q7 + "\n0,0,0,0,0,0.99999,0\n", 1,
-       "stdin:2: columns q3..q6: the quaternion (w, x, y, z) of joint 'free' has norm 0.9999899"},
+       "stdin:2: the quaternion (w, x, y, z) of joint 'free' (q3..q6) has norm 0.9999899"},
   });
 }
 
@@ -222,6 +222,9 @@ TEST(BadInput, RolloutOptionsAndControls) {
       {"dt NaN", r + " --batch 2 --steps 3 --dt nan", "", 2, "--dt 'nan' is not a finite number"},
       {"dt inf", r + " --batch 2 --steps 3 --dt inf", "", 2, "--dt 'inf' is not a finite number"},
       {"threads 0", r + " --batch 2 --steps 3 --threads 0", "", 2, "--threads must be at least 1, got 0"},
+      {"unknown integrator", r + " --batch 2 --steps 3 --integrator verlet", "", 2,
+       "unknown integrator 'verlet' (expected semi-implicit|rk4|euler)"},
+      {"unknown backend", r + " --batch 2 --steps 3 --backend cuda", "", 2, "cuda"},
       {"--out extension", r + " --batch 2 --steps 3 --out result.txt", "", 2, "--out must name a .npy or .csv file"},
       {"npy: wrong shape", b23 + bad("controls_wrong_shape.npy") + "'", "", 1,
        "controls_wrong_shape.npy: controls have shape (2, 4, 1), expected (2, 3, 1) (batch, steps, nv)"},
@@ -380,8 +383,9 @@ TEST_F(RolloutOutput, SigintWithoutAPreviousFileWritesNone) {
 
 TEST_F(RolloutOutput, MissingOutputDirectory) {
   const std::string out = dir + "/no/such/dir/states.npy";
-  expect_error(run_cli("rollout" + kPendulum + " --batch 2 --steps 3 --out '" + out + "'", ""), 1,
-               "cannot write the file");
+  // Checked before the run: 10^8 steps would take minutes.
+  expect_error(run_cli("rollout" + kPendulum + " --batch 2 --steps 100000000 --out '" + out + "'", ""), 1,
+               "cannot write the file (no directory ");
   EXPECT_FALSE(fs::exists(dir + "/no"));
 }
 

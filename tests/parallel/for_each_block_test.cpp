@@ -57,10 +57,11 @@ TEST(ForEachBlock, RejectsZeroThreadsAndUnknownBackends) {
 TEST(ForEachBlock, BothThreadedBackendsAreBuiltHere) {
   // Debian 12 ships oneTBB and OpenMP; a build missing either would silently
   // lose a backend the docs promise.
-  EXPECT_NO_THROW(parse_backend("tbb"));
 #if defined(__SANITIZE_THREAD__)
-  GTEST_SKIP() << "the ThreadSanitizer build leaves OpenMP out: libgomp is not instrumented";
+  GTEST_SKIP() << "the ThreadSanitizer build leaves oneTBB and OpenMP out: Debian's libtbb and libgomp are "
+                  "not instrumented, so TSan cannot see their synchronisation (scripts/sanitize)";
 #else
+  EXPECT_NO_THROW(parse_backend("tbb"));
   EXPECT_NO_THROW(parse_backend("openmp"));
 #endif
 }

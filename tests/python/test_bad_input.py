@@ -116,7 +116,7 @@ def test_rollout_rejects_non_unit_quaternions_beyond_1e_6(floating):
     q0 = np.tile([0, 0, 0, 1, 0, 0, 0], (2, 1)).astype(float)
     v0 = zeros(2, 6)
     q0[1, 3] = 1 + 2e-6
-    with pytest.raises(ValueError, match=r"q0\[1\]: the quaternion of joint 'free' has norm 1.000002"):
+    with pytest.raises(ValueError, match=r"q0\[1\]: the quaternion \(w, x, y, z\) of joint 'free' \(q3..q6\) has norm 1.000002"):
         soadyn.rollout(floating, q0=q0, v0=v0, steps=2)
     q0[1, 3] = 1 + 5e-7  # within the tolerance
     r = soadyn.rollout(floating, q0=q0, v0=v0, steps=2)
