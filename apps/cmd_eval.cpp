@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <type_traits>
 #include <cstdio>
 #include <iostream>
@@ -161,9 +162,9 @@ void throw_if_failed(FdMethod method, const FdStatus& st) {
 }
 
 // fd on the scalar reference, one row at a time, for every method.
-// With --threads 2 on a chain past the two-thread CRB crossover
-// (parallel/two_thread_crb.hpp), the paper's parallelism pays inside one
-// state instead: the rows run one after the other and each uses both threads.
+// With --threads 2 on a chain past the crossover of the two-thread CRB
+// product 𝔐p (parallel/two_thread_crb.hpp), the paper's parallelism pays
+// inside one state: the rows run one after the other and each uses both.
 template <typename S>
 bool use_two_thread_crb(const Chain<S>& model, const ParallelOptions& options) {
   return std::is_same_v<S, double> && options.threads == 2 && model.n_links() >= kTwoThreadCrbMinLinks;
@@ -175,14 +176,17 @@ bool use_two_thread_crb(const Chain<S>& model, const ParallelOptions& options) {
 template <typename S>
 int run_fd_reference(const Chain<S>& model, FdMethod method, const FdReporting& reporting, const CsvTable& t,
                      const std::vector<std::vector<VecX<S>>>& in, ParallelOptions options) {
-  TwoThreadCrb two_threads;
   const bool two_thread_cg = is_iterative(method) && use_two_thread_crb(model, options);
-  if (two_thread_cg) options.threads = 1;
+  std::optional<TwoThreadCrb> two_threads;  // its partner thread only when used
+  if (two_thread_cg) {
+    two_threads.emplace();
+    options.threads = 1;
+  }
   std::vector<Workspace<S>> ws = workspaces(model, options);
   if constexpr (std::is_same_v<S, double>) {
     if (two_thread_cg)
       ws[0].mass_product = [&](const VecIn<double>& p, VecOut<double> out) {
-        two_threads.mass_times(model, ws[0], p, out);
+        two_threads->mass_times(model, ws[0], p, out);
       };
   }
   std::vector<CgResult> cg(in.size());
@@ -257,10 +261,10 @@ int run_fd(const Chain<double>& model_f64, FdMethod method, bool simd, const FdR
               : run_fd_reference<S>(model, method, reporting, t, in, options);
 }
 
-// id: Newton–Euler (Eq. 17), or the CRB inverse dynamics (Lemma 2, Eq. 29).
-// With --method crb --threads 2 on a chain of at least kTwoThreadCrbMinLinks
-// links, each row runs its y and α recursions on two threads
-// (parallel/two_thread_crb.hpp); otherwise the threads take rows.
+// id: Newton–Euler (Eq. 17), or the CRB inverse dynamics (Lemma 2, Eq. 29),
+// rows spread over the threads. (The two-thread CRB inverse dynamics of one
+// row measured slower than one thread at every chain length here:
+// docs/parallel.md.)
 template <typename S>
 int run_id(const Chain<double>& model_f64, bool crb, const ParallelOptions& options) {
   const Chain<S> model = model_f64.cast<S>();
@@ -268,20 +272,6 @@ int run_id(const Chain<double>& model_f64, bool crb, const ParallelOptions& opti
   const auto cols = locate_columns(t, {{"q", model.nq()}, {"v", model.nv()}, {"qdd", model.nv()}});
   const auto in = gather_rows(model, t, cols);
   const std::string header = header_row("tau", model.nv());
-  if constexpr (std::is_same_v<S, double>) {
-    if (crb && use_two_thread_crb(model, options)) {
-      TwoThreadCrb two_threads;
-      Workspace<double> ws(model);
-      return evaluate_rows<S>(t, header, ParallelOptions{1, options.backend},
-                              [&](size_t first, size_t count, int, std::vector<VecX<S>>& out, size_t& row) {
-                                for (row = first; row < first + count; ++row) {
-                                  out[row].resize(model.nv());
-                                  const std::vector<VecX<S>>& x = in[row];
-                                  two_threads.inverse_dynamics(model, ws, x[0], x[1], x[2], out[row]);
-                                }
-                              });
-    }
-  }
   std::vector<Workspace<S>> ws = workspaces(model, options);
   return evaluate_rows<S>(t, header, options,
                           [&](size_t first, size_t count, int thread, std::vector<VecX<S>>& out, size_t& row) {

@@ -82,7 +82,7 @@ void BM_CrbMassTimes_TwoThreads_RGiven(benchmark::State& st) {
   }
 }
 
-#define SOADYN_SWEEP(fn) BENCHMARK(fn)->ArgName("n")->RangeMultiplier(4)->Range(16, 16384)->Unit(benchmark::kMicrosecond)
+#define SOADYN_SWEEP(fn) BENCHMARK(fn)->ArgName("n")->RangeMultiplier(2)->Range(16, 16384)->Unit(benchmark::kMicrosecond)
 SOADYN_SWEEP(BM_Rnea);
 SOADYN_SWEEP(BM_CrbId_OneThread_RComputed);
 SOADYN_SWEEP(BM_CrbId_TwoThreads_RComputed);

@@ -8,7 +8,9 @@
 // briefly, then sleeping (std::atomic::wait), so a hand-off costs well under a
 // microsecond when calls come back to back. Below kTwoThreadCrbMinLinks links
 // the hand-offs cost more than the halved passes save and every call runs on
-// the caller's thread alone (measured: docs/parallel.md).
+// the caller's thread alone. The whole inverse dynamics (kinematics and R on
+// the caller, then the passes) measured slower on two threads at every length
+// on this machine (docs/parallel.md), so soadyn uses the products only.
 //
 // One TwoThreadCrb serves one caller thread at a time. Results are bitwise
 // identical to the one-thread functions of core/crb_inverse_dynamics.hpp.
@@ -24,9 +26,10 @@
 
 namespace soadyn {
 
-// The crossover chain length measured on this project's 2-core machines
-// (bench/two_thread_crb_bench.cpp, docs/parallel.md).
-inline constexpr int kTwoThreadCrbMinLinks = 256;
+// The crossover chain length of the product 𝔐p with R given (inside CG),
+// measured on this project's 2-core machine (bench/two_thread_crb_bench.cpp,
+// docs/parallel.md): 0.92× at 256 links, 1.07× at 512, 1.39× at 16384.
+inline constexpr int kTwoThreadCrbMinLinks = 512;
 
 class TwoThreadCrb {
  public:

@@ -288,12 +288,11 @@ std::string long_chain_urdf(int n) {
   return path;
 }
 
-// id --threads spreads rows; id --method crb --threads 2 on a chain past the
-// crossover (kTwoThreadCrbMinLinks) runs each row's y and α recursions on two
-// threads, and fd --method pcg --threads 2 its 𝔐p products. None changes a
-// bit of the output.
+// id --threads spreads rows; fd --method pcg --threads 2 on a chain past the
+// crossover (kTwoThreadCrbMinLinks) takes its 𝔐p products from the two-thread
+// CRB. Neither changes a bit of the output.
 TEST_F(Cli, IdThreadsAndTwoThreadCrbChangeNoBit) {
-  const int n = 300;
+  const int n = 600;
   const std::string path = long_chain_urdf(n);
   const Chain<double> chain = load_model(path);
   std::string in = header({{"q", n}, {"v", n}, {"qdd", n}});
