@@ -122,7 +122,6 @@ int evaluate_rows(const CsvTable& t, const std::string& header, const ParallelOp
   std::vector<VecX<S>> out(n_rows);
   const size_t n_blocks = (n_rows + kRowsPerBlock - 1) / kRowsPerBlock;
   std::vector<std::string> errors(n_blocks);  // the first failing row's message, per block
-  std::vector<bool> usage(n_blocks, false);
   for_each_block(n_blocks, options, [&](std::size_t block, int thread) {
     const size_t first = block * kRowsPerBlock;
     const size_t count = std::min(kRowsPerBlock, n_rows - first);
