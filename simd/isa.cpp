@@ -13,9 +13,10 @@ namespace {
 
 constexpr std::array<Isa, 4> kAllIsas = {Isa::kAvx512, Isa::kAvx2, Isa::kSse2, Isa::kScalar};
 
-// What the CPU (and the OS, which must save the wider registers) can run;
-// __builtin_cpu_supports checks both.
+// What this build has kernels for and the CPU (and the OS, which must save
+// the wider registers) can run; __builtin_cpu_supports checks both.
 bool cpu_runs(Isa isa) {
+  if (!detail::isa_built(isa)) return false;
   switch (isa) {
     case Isa::kScalar: return true;
 #if SOADYN_SIMD_X86

@@ -25,6 +25,35 @@ struct AlgoKernels {
 template <KernelFamily F, Isa I, typename S>
 AlgoKernels<S> isa_kernels();
 
+// Whether this build compiled kernels for `isa` (simd/CMakeLists.txt,
+// SOADYN_SIMD_ISAS); the scalar kernels always are.
+constexpr bool isa_built(Isa isa) {
+  switch (isa) {
+    case Isa::kScalar: return true;
+#ifdef SOADYN_SIMD_BUILT_SSE2
+    case Isa::kSse2: return true;
+#endif
+#ifdef SOADYN_SIMD_BUILT_AVX2
+    case Isa::kAvx2: return true;
+#endif
+#ifdef SOADYN_SIMD_BUILT_AVX512
+    case Isa::kAvx512: return true;
+#endif
+    default: return false;
+  }
+}
+
+// isa_kernels of a built ISA; an empty entry (never dispatched to:
+// require_supported refuses the ISA) for one this build left out.
+template <KernelFamily F, Isa I, typename S>
+AlgoKernels<S> built_kernels() {
+  if constexpr (isa_built(I)) {
+    return isa_kernels<F, I, S>();
+  } else {
+    return {0, nullptr, nullptr};
+  }
+}
+
 // Throws InputError naming the supported ISAs unless `isa` is one (simd/isa.cpp).
 void require_supported(Isa isa);
 
@@ -32,12 +61,10 @@ void require_supported(Isa isa);
 template <KernelFamily F, typename S>
 const AlgoKernels<S>& kernels(Isa isa) {
   static const std::array<AlgoKernels<S>, 4> table = {
-    isa_kernels<F, Isa::kScalar, S>(),
-#if SOADYN_SIMD_X86
-    isa_kernels<F, Isa::kSse2, S>(),
-    isa_kernels<F, Isa::kAvx2, S>(),
-    isa_kernels<F, Isa::kAvx512, S>()
-#endif
+    built_kernels<F, Isa::kScalar, S>(),
+    built_kernels<F, Isa::kSse2, S>(),
+    built_kernels<F, Isa::kAvx2, S>(),
+    built_kernels<F, Isa::kAvx512, S>(),
   };
   require_supported(isa);
   return table[static_cast<std::size_t>(isa)];

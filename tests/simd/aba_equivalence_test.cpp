@@ -1,4 +1,5 @@
-// Batched ABA against core::aba on 10,000 random states of every test model
+// Batched ABA against core::aba on 10,000 random states (1,000 under a
+// sanitizer: tests/support/sanitizers.hpp) of every test model
 // (tests/simd/simd_test_util.hpp): each ISA this CPU runs (batch kernel and
 // one-lane kernel) and the emulated lane type at W = 2, 4, 8.
 //
@@ -26,11 +27,12 @@
 #include "simd/emulated.hpp"
 #include "simd/kernels/aba_kernel.hpp"
 #include "tests/simd/simd_test_util.hpp"
+#include "tests/support/sanitizers.hpp"
 
 namespace soadyn::simd::test {
 namespace {
 
-constexpr int kStates = 10000;
+constexpr int kStates = soadyn::test::sweep_states(10000);
 constexpr std::uint64_t kSeed = 7;
 
 // Runs every lane type on the states and returns (name, worst error) pairs;

@@ -20,6 +20,7 @@
 #include "core/forward_dynamics.hpp"
 #include "io/model_file.hpp"
 #include "tests/simd/simd_test_util.hpp"
+#include "tests/support/sanitizers.hpp"
 #include "tests/simd/stability_families.hpp"
 
 namespace soadyn::simd::test {
@@ -124,7 +125,7 @@ void check_over_flagging() {
   models.push_back({"rp32", soadyn::test::random_rp_chain(32, 132)});
   for (const auto& [name, chain] : models) {
     std::vector<RandomState> states;
-    for (int b = 0; b < 10000; ++b)
+    for (int b = 0; b < soadyn::test::sweep_states(10000); ++b)
       states.push_back(random_state(chain, 1000 + static_cast<std::uint64_t>(b)));
     for (Isa isa : supported_isas()) {
       SCOPED_TRACE(name + " on " + std::string(isa_name(isa)));

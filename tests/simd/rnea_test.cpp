@@ -18,11 +18,12 @@
 #include "simd/emulated.hpp"
 #include "simd/kernels/rnea_kernel.hpp"
 #include "tests/simd/simd_test_util.hpp"
+#include "tests/support/sanitizers.hpp"
 
 namespace soadyn::simd::test {
 namespace {
 
-constexpr int kStates = 10000;
+constexpr int kStates = soadyn::test::sweep_states(10000);
 constexpr std::uint64_t kSeed = 21;
 
 template <typename S>
