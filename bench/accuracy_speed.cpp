@@ -12,8 +12,8 @@
 //   rollout.csv     energy error over 1 s against dt per integrator
 //   stable_dt.csv   largest dt with energy error < 10 %, by bisection
 //   trajectory.csv  f64 / f32 rollouts against a long-double rollout
-//   joints.csv      SIMD AB kernel: revolute links on the fast path vs the
-//                   same links forced onto the general path
+//   joints.csv      SIMD AB kernel: a revolute chain (every link on the fast
+//                   path) vs the same links after a spherical first joint
 //
 // Truth: core/ algorithms in long double (x87, ε = 1.1e-19), β̇ from
 // aba<long double>. Usage: accuracy_speed [--out DIR] [--quick]
@@ -635,7 +635,8 @@ void run_joints(const std::filesystem::path& out) {
   for (int n : g_quick ? std::vector<int>{8} : std::vector<int>{8, 32, 128}) {
     const Chain<double> rev = random_revolute(n, 5);
     // The same revolute links after a spherical first joint: the kernel puts
-    // the spherical link and every link after it on the general path.
+    // the spherical link and the link after it on the general path (a 1-DOF
+    // link is fast when its parent's joint takes an axis: simd/batch_model.cpp).
     ChainBuilder<double> b("spherical_then_revolute");
     b.add_link("ball", "ball_joint", JointType::kSpherical,
                {Mat3<double>::Identity(), Vec3<double>::Zero()}, rev.link(0).inertia);
@@ -653,7 +654,9 @@ void run_joints(const std::filesystem::path& out) {
       const simd::BatchModel<S> bm(c);
       simd::BatchWorkspace<S> bws(bm);
       const int B = 64;
-      simd::SoaBatch<S> Q(bm.nq(), B), V(bm.nv(), B), U(bm.nv(), B), A(bm.nv(), B);
+      // check: the kernel's per-lane accuracy check, recorded rather than
+      // thrown on (a long random chain flags some float states; timed the same)
+      simd::SoaBatch<S> Q(bm.nq(), B), V(bm.nv(), B), U(bm.nv(), B), A(bm.nv(), B), check(1, B);
       std::vector<S> q(size_t(B) * bm.nq()), v(size_t(B) * bm.nv(), S(0.1));
       for (int k = 0; k < B; ++k) {
         const RandomState s = random_state(c, 400 + k);
@@ -663,7 +666,7 @@ void run_joints(const std::filesystem::path& out) {
       V.pack_from(v.data());
       U.pack_from(v.data());
       return std::pair{bm.fast_links(),
-                       time_per_call([&] { simd::batch_aba<S>(bm, bws, Q, V, U, A); }) / B};
+                       time_per_call([&] { simd::batch_aba<S>(bm, bws, Q, V, U, A, check); }) / B};
     };
     for (int prec = 0; prec < 2; ++prec) {
       const char* p = prec ? "f32" : "f64";

@@ -20,25 +20,16 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench/bench_models.hpp"
 #include "core/aba.hpp"
 #include "core/crba.hpp"
 #include "core/random_chain.hpp"
 #include "core/rnea.hpp"
-#include "io/model_file.hpp"
 #include "parallel/batch_eval.hpp"
 #include "simd/batch_dynamics.hpp"
 
 namespace soadyn {
 namespace {
-
-Chain<double> load_bench_model(const std::string& key) {
-  if (key.rfind("random/n:", 0) == 0) {
-    RandomChainOptions o;
-    o.n_links = std::stoi(key.substr(9));
-    return random_chain(o);
-  }
-  return load_model(std::string(SOADYN_MODELS_DIR) + "/" + key + ".urdf");
-}
 
 // B random states of one model, batch-first and in SoA form, with outputs.
 struct Fixture {
@@ -76,7 +67,7 @@ struct Fixture {
 Fixture& fixture(const std::string& model, int B) {
   static std::map<std::string, std::unique_ptr<Fixture>> cache;
   auto& f = cache[model + "/" + std::to_string(B)];
-  if (!f) f = std::make_unique<Fixture>(load_bench_model(model), B);
+  if (!f) f = std::make_unique<Fixture>(bench::bench_model(model), B);
   return *f;
 }
 

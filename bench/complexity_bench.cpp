@@ -18,13 +18,11 @@
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
-#include <map>
-#include <memory>
 #include <string>
 
+#include "bench/bench_models.hpp"
 #include "core/forward_dynamics.hpp"
 #include "core/random_chain.hpp"
-#include "io/model_file.hpp"
 
 namespace soadyn {
 namespace {
@@ -39,19 +37,7 @@ struct Fixture {
 };
 
 Fixture& fixture(const std::string& key) {
-  static std::map<std::string, std::unique_ptr<Fixture>> cache;
-  auto& f = cache[key];
-  if (!f) {
-    if (key.rfind("random", 0) == 0) {
-      RandomChainOptions o;
-      o.n_links = std::stoi(key.substr(6));
-      f = std::make_unique<Fixture>(random_chain(o));
-    } else {
-      f = std::make_unique<Fixture>(
-          load_model(std::string(SOADYN_MODELS_DIR) + "/" + key + ".urdf"));
-    }
-  }
-  return *f;
+  return bench::cached_fixture<Fixture>(key);
 }
 
 void BM_Fd_Reference(benchmark::State& state, FdMethod method, Fixture& f, int iterations_to_tol) {
@@ -95,7 +81,7 @@ void register_all(bool smoke) {
           [method, &f, to_tol](benchmark::State& st) { BM_Fd_Reference(st, method, f, to_tol); });
     }
     for (int n = 8; n <= (smoke ? 16 : 1024); n *= 2) {
-      Fixture& f = fixture("random" + std::to_string(n));
+      Fixture& f = fixture("random/n:" + std::to_string(n));
       const int to_tol = iterations_to_tolerance(method, f);
       benchmark::RegisterBenchmark(
           (prefix + "n:" + std::to_string(n)).c_str(),

@@ -6,18 +6,16 @@
 // Names: BM_<Algo>_Reference/<model> and BM_<Algo>_Reference/random/n:<n>.
 // Items processed = states (one state per iteration). The model, workspace,
 // state and outputs are set up outside the timed loop.
-#include <map>
-#include <memory>
 #include <string>
 
 #include <benchmark/benchmark.h>
 
+#include "bench/bench_models.hpp"
 #include "core/aba.hpp"
 #include "core/cholesky_fd.hpp"
 #include "core/crba.hpp"
 #include "core/random_chain.hpp"
 #include "core/rnea.hpp"
-#include "io/model_file.hpp"
 
 namespace soadyn {
 namespace {
@@ -39,19 +37,7 @@ struct Fixture {
 };
 
 Fixture& fixture(const std::string& key) {
-  static std::map<std::string, std::unique_ptr<Fixture>> cache;
-  auto& f = cache[key];
-  if (!f) {
-    if (key.rfind("random", 0) == 0) {
-      RandomChainOptions o;
-      o.n_links = std::stoi(key.substr(6));
-      f = std::make_unique<Fixture>(random_chain(o));
-    } else {
-      f = std::make_unique<Fixture>(
-          load_model(std::string(SOADYN_MODELS_DIR) + "/" + key + ".urdf"));
-    }
-  }
-  return *f;
+  return bench::cached_fixture<Fixture>(key);
 }
 
 void BM_Rnea_Reference(benchmark::State& state, Fixture& f) {
@@ -106,7 +92,7 @@ void register_all() {
                                    [fn, &f](benchmark::State& st) { fn(st, f); });
     }
     for (int n : {7, 64, 512}) {
-      Fixture& f = fixture("random" + std::to_string(n));
+      Fixture& f = fixture("random/n:" + std::to_string(n));
       benchmark::RegisterBenchmark((std::string(name) + "/random/n:" + std::to_string(n)).c_str(),
                                    [fn, &f](benchmark::State& st) { fn(st, f); });
     }

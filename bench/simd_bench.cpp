@@ -13,32 +13,20 @@
 // reference_states_per_s. The context records the ISA and lane widths.
 #include <algorithm>
 #include <chrono>
-#include <map>
-#include <memory>
 #include <string>
 #include <vector>
 
 #include <benchmark/benchmark.h>
 
+#include "bench/bench_models.hpp"
 #include "core/aba.hpp"
 #include "core/error.hpp"
 #include "core/random_chain.hpp"
 #include "core/rnea.hpp"
-#include "io/model_file.hpp"
 #include "simd/batch_dynamics.hpp"
 
 namespace soadyn::simd {
 namespace {
-
-Chain<double> load_bench_model(const std::string& key) {
-  if (key.rfind("random/n:", 0) == 0) {
-    RandomChainOptions o;
-    o.n_links = std::stoi(key.substr(9));
-    return random_chain(o);
-  }
-  const std::string dir = std::string(SOADYN_MODELS_DIR) + "/";
-  return load_model(dir + key + (key == "humanoid_arm" ? ".json" : ".urdf"));
-}
 
 // B random states of one model in precision S, in SoA and as rows.
 template <typename S>
@@ -111,7 +99,7 @@ void set_counters(benchmark::State& state, double states, double reference) {
 
 template <typename S>
 void BM_Aba_Simd(benchmark::State& state, const std::string& key, int B) {
-  Fixture<S> f(load_bench_model(key), B);
+  Fixture<S> f(bench::bench_model(key), B);
   const double reference = reference_rate<S, false>(f);
   // With the accuracy check written out, as the batch entry points run it (a
   // flagged state, which they redo on the reference, does not stop the bench).
@@ -128,7 +116,7 @@ void BM_Aba_Simd(benchmark::State& state, const std::string& key, int B) {
 
 template <typename S>
 void BM_Rnea_Simd(benchmark::State& state, const std::string& key, int B) {
-  Fixture<S> f(load_bench_model(key), B);
+  Fixture<S> f(bench::bench_model(key), B);
   const double reference = reference_rate<S, true>(f);
   for (auto _ : state) {
     batch_rnea(f.model, f.ws, f.q, f.v, f.u, f.out);
@@ -140,7 +128,7 @@ void BM_Rnea_Simd(benchmark::State& state, const std::string& key, int B) {
 
 template <typename S>
 void BM_Aba_SimdSingle(benchmark::State& state, const std::string& key) {
-  Fixture<S> f(load_bench_model(key), 64);
+  Fixture<S> f(bench::bench_model(key), 64);
   const double reference = reference_rate<S, false>(f);
   VecX<S> qdd(f.model.nv());
   // The states the kernel's accuracy check passes (a flagged state throws

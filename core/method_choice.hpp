@@ -43,8 +43,9 @@ double joint_inertia_ratio(const Chain<double>& model, const std::vector<VecX<do
 
 // Chooses for relative tolerance `tol` > 0 on β̇, given ρ from
 // joint_inertia_ratio. `allow_f32` false fixes the precision at f64
-// (--precision f64); the method is always one of the direct ones (AB is the
-// cheapest in every measured configuration, docs/accuracy.md).
+// (--precision f64); the method is always one of the direct ones (AB: the
+// cheapest from 8 dof up and within 15 % of the fastest on the arms,
+// docs/accuracy.md).
 MethodChoice choose_method(const Chain<double>& model, double ratio, double tol, bool allow_f32);
 
 }  // namespace soadyn
