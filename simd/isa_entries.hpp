@@ -61,10 +61,10 @@ void require_supported(Isa isa);
 template <KernelFamily F, typename S>
 const AlgoKernels<S>& kernels(Isa isa) {
   static const std::array<AlgoKernels<S>, 4> table = {
-    built_kernels<F, Isa::kScalar, S>(),
-    built_kernels<F, Isa::kSse2, S>(),
-    built_kernels<F, Isa::kAvx2, S>(),
-    built_kernels<F, Isa::kAvx512, S>(),
+      built_kernels<F, Isa::kScalar, S>(),
+      built_kernels<F, Isa::kSse2, S>(),
+      built_kernels<F, Isa::kAvx2, S>(),
+      built_kernels<F, Isa::kAvx512, S>(),
   };
   require_supported(isa);
   return table[static_cast<std::size_t>(isa)];

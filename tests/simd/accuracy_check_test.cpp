@@ -20,8 +20,8 @@
 #include "core/forward_dynamics.hpp"
 #include "io/model_file.hpp"
 #include "tests/simd/simd_test_util.hpp"
-#include "tests/support/sanitizers.hpp"
 #include "tests/simd/stability_families.hpp"
+#include "tests/support/sanitizers.hpp"
 
 namespace soadyn::simd::test {
 namespace {

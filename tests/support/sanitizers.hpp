@@ -23,6 +23,8 @@ inline constexpr bool kSanitized = false;
 #endif
 
 // The number of states of a sweep of n: n, or n / 10 under a sanitizer.
-constexpr int sweep_states(int n) { return kSanitized ? n / 10 : n; }
+constexpr int sweep_states(int n) {
+  return kSanitized ? n / 10 : n;
+}
 
 }  // namespace soadyn::test
