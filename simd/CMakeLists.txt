@@ -8,6 +8,7 @@ find_package(xsimd 8 REQUIRED)
 
 add_library(soadyn_simd
   batch_dynamics.cpp
+  batch_frames.cpp
   batch_model.cpp
   isa.cpp
   layout.cpp)

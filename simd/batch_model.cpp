@@ -76,6 +76,7 @@ BatchModel<S>::BatchModel(const Chain<double>& chain)
   }
   const Vec3<double> g = rot_z(alpha[0]).transpose() * chain.gravity();
   store(g, gravity_);
+  axes_.push_back(rot_z(alpha[0]));
 
   int record = 0;
   for (int i = 0; i < n; ++i) {
@@ -108,6 +109,7 @@ BatchModel<S>::BatchModel(const Chain<double>& chain)
     store(A[i].transpose() * j.axis, L.axis1);
     // The inertia in the final link frame C_i = A_i Rz(α_{i+1}).
     const Mat3<double> C = A[i] * rot_z(alpha[i + 1]);
+    axes_.push_back(C);
     RigidInertia<double> body{l.inertia.mass, C.transpose() * l.inertia.com,
                               C.transpose() * l.inertia.I_com * C};
     L.mass = static_cast<S>(body.mass);

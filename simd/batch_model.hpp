@@ -69,6 +69,13 @@ class BatchModel {
   const std::string& link_name(int link) const {
     return link_names_[static_cast<std::size_t>(link)];
   }
+  // The kernels' axes of link `link` in core's link frame, C = A Rz(α) above
+  // (x_core = C x_kernel; the origin is the same); link −1: the kernels' base
+  // axes in the world frame, Rz(α) of the first link. For frame poses
+  // (simd/batch_frames.hpp).
+  const Mat3<double>& kernel_axes(int link) const {
+    return axes_[static_cast<std::size_t>(link + 1)];
+  }
 
  private:
   std::string name_;
@@ -78,6 +85,7 @@ class BatchModel {
   S gravity_[3] = {0, 0, 0};
   int record_slots_ = 0;
   std::vector<std::string> joint_names_, link_names_;
+  std::vector<Mat3<double>> axes_;  // kernel_axes(i) at i + 1
 };
 
 extern template class BatchModel<float>;

@@ -7,9 +7,10 @@
 namespace soadyn::simd {
 
 enum class KernelFamily {
-  kAba,   // kernel aba: β̇ by the AB algorithm (kernels/aba_kernel.hpp)
-  kRnea,  // kernel rnea: T by Newton–Euler (kernels/rnea_kernel.hpp)
-  kCrba,  // kernel crba: the mass matrix by composite rigid bodies (kernels/crba_kernel.hpp)
+  kAba,     // kernel aba: β̇ by the AB algorithm (kernels/aba_kernel.hpp)
+  kRnea,    // kernel rnea: T by Newton–Euler (kernels/rnea_kernel.hpp)
+  kCrba,    // kernel crba: the mass matrix by composite rigid bodies (kernels/crba_kernel.hpp)
+  kFrames,  // kernel frames: world poses and velocities of frames (kernels/frames_kernel.hpp)
 };
 
 }  // namespace soadyn::simd
