@@ -12,6 +12,7 @@ add_library(soadyn_parallel
   prepared_model.cpp
   reference_dynamics.cpp
   rollout.cpp
+  rollout_frames.cpp
   rollout_derivatives.cpp
   simd_dynamics.cpp
   two_thread_crb.cpp)

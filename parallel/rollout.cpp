@@ -5,14 +5,14 @@
 #include <cmath>
 #include <string>
 
-#include <Eigen/Geometry>
-
 #include "core/error.hpp"
 #include "core/kinematics.hpp"
 #include "parallel/batch_tiles.hpp"
 #include "parallel/block_dynamics.hpp"
 #include "parallel/control_law_block.hpp"
 #include "parallel/integrators.hpp"
+#include "parallel/prepared_model.hpp"
+#include "parallel/rollout_frames.hpp"
 
 namespace soadyn {
 
@@ -91,18 +91,17 @@ template <typename S>
 class Rollout {
  public:
   Rollout(const Chain<double>& model, int batch, const Controls& controls, const RolloutOptions& o)
-      : model_(model.cast<S>()),
+      : prepared_(model),
+        model_(*prepared_.chain_in<S>()),
         batch_(batch),
         controls_(controls),
         o_(o),
         tiles_(model.nq(), model.nv(), batch),
-        dynamics_(make_block_dynamics<S>(model, o.parallel.threads, o.use_simd)),
+        dynamics_(make_block_dynamics<S>(prepared_, o.parallel.threads, o.use_simd)),
         stepper_(model_, tiles_.block_size(), o.parallel.threads),
-        law_(model_, controls.law, tiles_.block_size(), o.parallel.threads, o.steps) {
-    for (int t = 0; t < o.parallel.threads; ++t) {
-      fk_.emplace_back(model_);
-      saturated_.emplace_back(tiles_.block_size());
-    }
+        law_(model_, controls.law, tiles_.block_size(), o.parallel.threads, o.steps),
+        frames_(prepared_, o.record_frames, tiles_.block_size(), o.parallel.threads, o.use_simd) {
+    for (int t = 0; t < o.parallel.threads; ++t) saturated_.emplace_back(tiles_.block_size());
   }
 
   RolloutRun run(const double* q0, const double* v0, const RolloutBuffers& out) {
@@ -231,7 +230,8 @@ class Rollout {
     const auto nv = static_cast<std::size_t>(model_.nv());
     const std::size_t R = records;
     const std::size_t F = o_.record_frames.size();
-    Fk& fk = fk_[static_cast<std::size_t>(thread)];
+    const bool velocities = out.frame_velocities != nullptr;
+    if (F > 0) frames_.compute(t.q, t.v, thread, velocities);
     for (std::size_t s = 0; s < bs; ++s) {
       if (!tiles_.is_real(block, s)) continue;
       const std::size_t state = tiles_.state_of(block, s);
@@ -239,26 +239,19 @@ class Rollout {
         out.q[(state * R + rec) * nq + j] = double(t.q[j * bs + s]);
       for (std::size_t j = 0; j < nv; ++j)
         out.v[(state * R + rec) * nv + j] = double(t.v[j * bs + s]);
-      if (F == 0) continue;
-      for (std::size_t j = 0; j < nq; ++j) fk.q[static_cast<Eigen::Index>(j)] = t.q[j * bs + s];
-      forward_kinematics(model_, fk.ws, fk.q);
       for (std::size_t f = 0; f < F; ++f) {
-        const Transform<S> X = frame_pose(model_, fk.ws, o_.record_frames[f]);
-        const Eigen::Quaternion<S> quat(X.R);
-        double* to = out.frame_poses + ((state * R + rec) * F + f) * 7;
-        const S pose[7] = {X.p.x(), X.p.y(), X.p.z(), quat.w(), quat.x(), quat.y(), quat.z()};
-        for (int k = 0; k < 7; ++k) to[k] = double(pose[k]);
+        const int fi = static_cast<int>(f);
+        double* pose = out.frame_poses + ((state * R + rec) * F + f) * 7;
+        for (int k = 0; k < 7; ++k) pose[k] = double(frames_.pose(thread, fi, k, s));
+        if (!velocities) continue;
+        double* vel = out.frame_velocities + ((state * R + rec) * F + f) * 6;
+        for (int k = 0; k < 6; ++k) vel[k] = double(frames_.velocity(thread, fi, k, s));
       }
     }
   }
 
-  struct Fk {
-    explicit Fk(const Chain<S>& m) : ws(m), q(m.nq()) {}
-    Workspace<S> ws;
-    VecX<S> q;
-  };
-
-  const Chain<S> model_;
+  const PreparedModel prepared_;
+  const Chain<S>& model_;  // prepared_'s
   const int batch_;
   const Controls& controls_;
   const RolloutOptions& o_;
@@ -267,7 +260,7 @@ class Rollout {
   BlockStepper<S> stepper_;
   BlockControlLaw<S> law_;
   std::vector<std::vector<unsigned char>> saturated_;  // per thread, one flag per slot
-  std::vector<Fk> fk_;
+  RolloutFrames<S> frames_;
   std::vector<double> callback_q_, callback_v_, callback_tau_;
   Status st_;
 };
@@ -321,14 +314,15 @@ RolloutResult rollout(const Chain<double>& model, int batch, const double* q0, c
   r.q.resize(B * R * static_cast<std::size_t>(r.nq));
   r.v.resize(B * R * static_cast<std::size_t>(r.nv));
   r.frame_poses.resize(B * R * options.record_frames.size() * 7);
+  r.frame_velocities.resize(B * R * options.record_frames.size() * 6);
   std::vector<std::int32_t> failure(B);
   r.failed_step.resize(B);
   r.limit_violations.resize(B);
   r.saturated_steps.resize(B);
-  const RolloutRun run =
-      run_validated(model, batch, q0, v0, controls, options,
-                    {r.q.data(), r.v.data(), r.frame_poses.data(), failure.data(),
-                     r.failed_step.data(), r.limit_violations.data(), r.saturated_steps.data()});
+  const RolloutRun run = run_validated(
+      model, batch, q0, v0, controls, options,
+      {r.q.data(), r.v.data(), r.frame_poses.data(), failure.data(), r.failed_step.data(),
+       r.limit_violations.data(), r.saturated_steps.data(), r.frame_velocities.data()});
   for (std::int32_t f : failure) r.failure.push_back(static_cast<Failure>(f));
   r.seconds = run.seconds;
   r.engine = run.engine;

@@ -72,7 +72,10 @@ struct RolloutOptions {
   // records (the last at step T); 0 records only the final state; k > T is an error.
   int record_every = 1;
   JointLimitMode joint_limits = JointLimitMode::kIgnore;
-  // Frames (indices into model.frames()) whose world poses are recorded.
+  // Frames (indices into model.frames()) whose world poses and spatial
+  // velocities are recorded (with the SIMD kernels: by the batched frames
+  // kernel, simd/batch_frames.hpp, on each recorded block; else by core
+  // forward_kinematics, frame_pose and velocities_and_coriolis per state).
   std::vector<int> record_frames;
   double divergence_limit = 1e6;
   // Use the batched SIMD kernels when built (else the scalar reference).
@@ -97,8 +100,12 @@ struct RolloutResult {
   std::vector<int> recorded_steps;  // the step count after which each record was taken
   std::vector<double> q;            // B × records × nq
   std::vector<double> v;            // B × records × nv
-  // B × records × frames × 7: position, then quaternion (w, x, y, z), in the base frame.
+  // B × records × frames × 7: position, then the unit quaternion (w, x, y, z)
+  // with w ≥ 0, base ← frame, in the base frame.
   std::vector<double> frame_poses;
+  // B × records × frames × 6: the frame's spatial velocity [ω; v] in its own
+  // axes, v the velocity of its origin (docs/conventions.md).
+  std::vector<double> frame_velocities;
   std::vector<Failure> failure;       // B (core/status.hpp codes)
   std::vector<int> failed_step;       // B, −1 when the trajectory never failed
   std::vector<int> limit_violations;  // B: steps outside the limits (ignore) or clamped (clamp)
@@ -135,6 +142,7 @@ struct RolloutBuffers {
   std::int32_t* failed_step = nullptr;       // B
   std::int32_t* limit_violations = nullptr;  // B
   std::int32_t* saturated_steps = nullptr;   // B
+  double* frame_velocities = nullptr;        // B × R × F × 6 (null: not recorded)
 };
 struct RolloutRun {
   double seconds = 0;       // wall time of the stepping loop

@@ -148,7 +148,10 @@ py::dict result_arrays(py::object out, int B, py::ssize_t R, int nq, int nv, int
   std::vector<Field> fields = {{"q", {B, R, nq}, true},          {"v", {B, R, nv}, true},
                                {"failure", {B}, false},          {"failed_step", {B}, false},
                                {"limit_violations", {B}, false}, {"saturated_steps", {B}, false}};
-  if (F > 0) fields.push_back({"frames", {B, R, F, 7}, true});
+  if (F > 0) {
+    fields.push_back({"frames", {B, R, F, 7}, true});
+    fields.push_back({"frame_velocities", {B, R, F, 6}, true});
+  }
   auto text = [](const Shape& shape) {
     std::string s = "(";
     for (std::size_t i = 0; i < shape.size(); ++i) s += (i ? ", " : "") + std::to_string(shape[i]);
@@ -292,7 +295,8 @@ py::dict rollout_py(const PyModel& model, const Array& q0, const Array& v0, py::
                                codes("failure"),
                                codes("failed_step"),
                                codes("limit_violations"),
-                               codes("saturated_steps")};
+                               codes("saturated_steps"),
+                               frames.empty() ? nullptr : real("frame_velocities")};
   const RolloutRun run =
       run_interruptibly(o, [&] { return rollout(m, B, q0.data(), v0.data(), c, o, buffers); });
   d["steps"] = recorded_steps(o);
@@ -329,7 +333,9 @@ void bind_rollout(py::module_& m) {
         "place (instead of controls). effort_limit clips to the model's effort limits; "
         "joint_limits 'ignore' or 'clamp'. Returns a dict with q (B, R, nq), v (B, R, nv), "
         "steps (R), failure, failed_step, limit_violations, saturated_steps (B), seconds, engine "
-        "(and frames (B, R, F, 7) when frames= names links); R = ceil(T / record_every), or 1 "
+        "(and, when frames= names links, frames (B, R, F, 7): position and unit quaternion (w, x, "
+        "y, z), w >= 0, in the base frame; frame_velocities (B, R, F, 6): [omega; v] in the "
+        "frame's own axes, v of its origin); R = ceil(T / record_every), or 1 "
         "when record_every = 0. out=: a previous result (or a dict of arrays of those shapes, "
         "float64 and int32) written in place and returned. derivatives=True (controls only, "
         "record_every=1) adds A (B, T, 2nv, 2nv) and B (B, T, 2nv, nv), each step's "

@@ -177,6 +177,7 @@ TEST(Rollout, ResultsAreBitwiseIdenticalForEveryThreadCountAndBackend) {
       EXPECT_EQ(r.q, base.q);
       EXPECT_EQ(r.v, base.v);
       EXPECT_EQ(r.frame_poses, base.frame_poses);
+      EXPECT_EQ(r.frame_velocities, base.frame_velocities);
     }
   }
 }

@@ -21,7 +21,7 @@ def test_a_thousand_calls_keep_every_array_and_its_address(panda):
     v0 = np.zeros((B, 7))
     u = np.zeros((B, T, 7))
     res = soadyn.rollout(panda, q0, v0, controls=u, frames=["panda_hand"])
-    keys = ["q", "v", "frames", "failure", "failed_step", "limit_violations", "saturated_steps"]
+    keys = ["q", "v", "frames", "frame_velocities", "failure", "failed_step", "limit_violations", "saturated_steps"]
     ids = {k: id(res[k]) for k in keys}
     addresses = {k: res[k].__array_interface__["data"][0] for k in keys}
     for i in range(1000):
