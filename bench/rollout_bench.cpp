@@ -4,6 +4,7 @@
 //
 //   build/release/bench/rollout_bench --benchmark_repetitions=5
 //   --benchmark_report_aggregates_only=true
+// (--benchmark_filter=FramesOverhead for the frames target alone).
 #include <benchmark/benchmark.h>
 
 #include <vector>
@@ -96,6 +97,52 @@ void BM_RolloutControlled_Panda(benchmark::State& state) {
 BENCHMARK(BM_RolloutControlled_Panda)
     ->ArgNames({"batch", "threads"})
     ->ArgsProduct({{4096}, {1, 2}})
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+
+// Issue 15's frames target: one frame (panda_hand) recorded every step costs
+// ≤ 25 % on top of the same rollout without frames (semi-implicit, f64,
+// record_every = 1, one thread). Each iteration runs both rollouts, into
+// caller-owned buffers allocated once (no page faults in the loop), so the
+// counter frames_overhead = Σ t(frames) / Σ t(no frames) − 1 is a ratio taken
+// in the same run, under the same conditions. args: batch.
+void BM_RolloutFramesOverhead_Panda(benchmark::State& state) {
+  const int B = static_cast<int>(state.range(0));
+  const Batch b = batch_of(B);
+  soadyn::RolloutOptions plain;
+  plain.dt = 1e-3;
+  plain.steps = kSteps;
+  plain.record_every = 1;
+  soadyn::RolloutOptions framed = plain;
+  framed.record_frames = {panda().find_frame("panda_hand")};
+  const auto n = static_cast<std::size_t>(B);
+  const std::size_t R = soadyn::recorded_steps(plain).size();
+  std::vector<double> q(n * R * 7), v(n * R * 7), poses(n * R * 7), velocities(n * R * 6);
+  std::vector<std::int32_t> failure(n), failed_step(n), limits(n), saturated(n);
+  const soadyn::RolloutBuffers out{q.data(),         v.data(),           poses.data(),
+                                   failure.data(),   failed_step.data(), limits.data(),
+                                   saturated.data(), velocities.data()};
+  double t_plain = 0, t_framed = 0;
+  for (auto _ : state) {
+    const double t0 =
+        soadyn::rollout(panda(), B, b.q.data(), b.v.data(), soadyn::Controls{}, plain, out).seconds;
+    const double t1 =
+        soadyn::rollout(panda(), B, b.q.data(), b.v.data(), soadyn::Controls{}, framed, out)
+            .seconds;
+    benchmark::DoNotOptimize(poses.data());
+    t_plain += t0;
+    t_framed += t1;
+    state.SetIterationTime(t0 + t1);
+  }
+  state.counters["plain_ms"] = 1e3 * t_plain / static_cast<double>(state.iterations());
+  state.counters["frames_ms"] = 1e3 * t_framed / static_cast<double>(state.iterations());
+  state.counters["frames_overhead"] = t_framed / t_plain - 1;
+  state.SetLabel(soadyn::simd::isa_name(soadyn::simd::active_isa()).data());
+}
+BENCHMARK(BM_RolloutFramesOverhead_Panda)
+    ->ArgName("batch")
+    ->Arg(256)
+    ->Arg(4096)
     ->UseManualTime()
     ->Unit(benchmark::kMillisecond);
 

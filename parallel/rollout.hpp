@@ -132,7 +132,7 @@ RolloutResult rollout(const Chain<double>& model, int batch, const double* q0, c
 // record_frames.size(); layouts as in RolloutResult (failure as Failure codes).
 // Nothing is allocated for results. Everything is checked before a buffer is
 // written; if the rollout throws while stepping (a callback's exception,
-// cancellation) q, v and frame_poses hold the records taken so far and the
+// cancellation) q, v, frame_poses and frame_velocities hold the records taken so far and the
 // per-trajectory arrays are untouched.
 struct RolloutBuffers {
   double* q = nullptr;                       // B × R × nq

@@ -10,8 +10,9 @@
 // step's ABA kernel: a record is taken after the integrator has moved q and
 // v, so the step's kernel never sees the recorded state (that would be the
 // next step's kernel, and the last record would need a pass anyway), and
-// under RK4 it runs on stage states. The separate pass costs about 15 % of
-// one ABA kernel call per Panda state (simd/README.md, "Frames").
+// under RK4 it runs on stage states. The separate pass costs about 30 % of
+// one ABA kernel call per Panda state, +23 % instructions on a rollout that
+// records one frame every step (simd/README.md, "Frames of named links").
 // Without the kernels (use_simd = false): core forward_kinematics,
 // frame_pose and velocities_and_coriolis state by state, the reference.
 //
