@@ -6,7 +6,6 @@
 #include <string>
 
 #include "core/error.hpp"
-#include "core/kinematics.hpp"
 #include "parallel/batch_tiles.hpp"
 #include "parallel/block_dynamics.hpp"
 #include "parallel/control_law_block.hpp"

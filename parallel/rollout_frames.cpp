@@ -13,10 +13,11 @@ namespace soadyn {
 template <typename S>
 struct RolloutFrames<S>::Engine {
   Engine(const PreparedModel& model, const std::vector<int>& frames, int threads, bool use_simd)
-      : chain(model.chain_in<S>()), frame_indices(frames) {
+      : prepared(model), chain(model.chain_in<S>()), frame_indices(frames) {
+    if (frames.empty()) return;  // compute() is never called
     if (use_simd) {
-      kernels = &model.kernels<S>();
-      simd_frames.emplace(model.chain(), *kernels, frames);
+      kernels = &prepared.kernels<S>();
+      simd_frames.emplace(prepared.chain(), *kernels, frames);
       for (int t = 0; t < threads; ++t) simd_ws.emplace_back(*kernels, simd_frames->staged_rows());
     } else {
       for (int t = 0; t < threads; ++t) reference.emplace_back(*chain);
@@ -29,9 +30,10 @@ struct RolloutFrames<S>::Engine {
     VecX<S> q, v;
   };
 
+  const PreparedModel prepared;  // a copy sharing the tables: keeps *kernels alive
   std::shared_ptr<const Chain<S>> chain;
   std::vector<int> frame_indices;
-  const simd::BatchModel<S>* kernels = nullptr;  // owned by the PreparedModel the rollout keeps
+  const simd::BatchModel<S>* kernels = nullptr;  // prepared's, when on the SIMD kernels
   std::optional<simd::BatchFrames<S>> simd_frames;
   std::vector<simd::BatchWorkspace<S>> simd_ws;
   std::vector<Reference> reference;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <string>
+#include <utility>
 
 #include "core/error.hpp"
 #include "simd/isa_entries.hpp"
@@ -33,7 +34,7 @@ constexpr std::size_t kRowBytes = 64;  // one staged row: at most 64 bytes of la
 template <typename S>
 BatchFrames<S>::BatchFrames(const Chain<double>& chain, const BatchModel<S>& model,
                             std::vector<int> frames)
-    : indices_(std::move(frames)), n_links_(model.n_links()) {
+    : indices_(std::move(frames)) {
   if (chain.n_links() != model.n_links() || chain.nq() != model.nq())
     throw InputError("BatchFrames: the BatchModel was made from another chain");
   const auto& all = chain.frames();

@@ -55,7 +55,6 @@ class BatchFrames {
   std::vector<int> indices_;
   std::vector<FrameConstants<S>> frames_;
   int last_link_ = -1;
-  int n_links_ = 0;
   int staged_rows_ = 0;
   S base_R_[9] = {};
 };
