@@ -229,8 +229,10 @@ class Rollout {
     const auto nv = static_cast<std::size_t>(model_.nv());
     const std::size_t R = records;
     const std::size_t F = o_.record_frames.size();
-    const bool velocities = out.frame_velocities != nullptr;
-    if (F > 0) frames_.compute(t.q, t.v, thread, velocities);
+    const bool with_velocities = out.frame_velocities != nullptr;
+    if (F > 0) frames_.compute(t.q, t.v, thread, with_velocities);
+    const S* poses = frames_.poses(thread);
+    const S* velocities = with_velocities ? frames_.velocities(thread) : nullptr;
     for (std::size_t s = 0; s < bs; ++s) {
       if (!tiles_.is_real(block, s)) continue;
       const std::size_t state = tiles_.state_of(block, s);
@@ -239,12 +241,11 @@ class Rollout {
       for (std::size_t j = 0; j < nv; ++j)
         out.v[(state * R + rec) * nv + j] = double(t.v[j * bs + s]);
       for (std::size_t f = 0; f < F; ++f) {
-        const int fi = static_cast<int>(f);
         double* pose = out.frame_poses + ((state * R + rec) * F + f) * 7;
-        for (int k = 0; k < 7; ++k) pose[k] = double(frames_.pose(thread, fi, k, s));
+        for (std::size_t k = 0; k < 7; ++k) pose[k] = double(poses[(7 * f + k) * bs + s]);
         if (!velocities) continue;
         double* vel = out.frame_velocities + ((state * R + rec) * F + f) * 6;
-        for (int k = 0; k < 6; ++k) vel[k] = double(frames_.velocity(thread, fi, k, s));
+        for (std::size_t k = 0; k < 6; ++k) vel[k] = double(velocities[(6 * f + k) * bs + s]);
       }
     }
   }

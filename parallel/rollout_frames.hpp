@@ -11,7 +11,7 @@
 // v, so the step's kernel never sees the recorded state (that would be the
 // next step's kernel, and the last record would need a pass anyway), and
 // under RK4 it runs on stage states. The separate pass costs about 30 % of
-// one ABA kernel call per Panda state, +23 % instructions on a rollout that
+// one ABA kernel call per Panda state, +22 % instructions on a rollout that
 // records one frame every step (simd/README.md, "Frames of named links").
 // Without the kernels (use_simd = false): core forward_kinematics,
 // frame_pose and velocities_and_coriolis state by state, the reference.
@@ -40,14 +40,12 @@ class RolloutFrames {
   // Computes the frames of the block (q: nq × block_size, v: nv × block_size)
   // into thread `thread`'s rows; with_velocities = false skips the velocities.
   void compute(const S* q, const S* v, int thread, bool with_velocities);
-  // After compute(): component k (0 … 6) of frame f's pose in block slot s,
-  // component k (0 … 5) of its velocity.
-  S pose(int thread, int f, int k, std::size_t s) const {
-    return rows(thread).poses[(7 * static_cast<std::size_t>(f) + k) * block_size_ + s];
-  }
-  S velocity(int thread, int f, int k, std::size_t s) const {
-    return rows(thread).velocities[(6 * static_cast<std::size_t>(f) + k) * block_size_ + s];
-  }
+  // After compute(): thread `thread`'s rows, SoA with stride block_size —
+  // component k (0 … 6) of frame f's pose in block slot s at
+  // poses(thread)[(7 f + k) · block_size + s], its velocity's (0 … 5) at
+  // velocities(thread)[(6 f + k) · block_size + s].
+  const S* poses(int thread) const { return rows(thread).poses.data(); }
+  const S* velocities(int thread) const { return rows(thread).velocities.data(); }
 
  private:
   struct Rows {
