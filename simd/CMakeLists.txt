@@ -7,6 +7,7 @@
 find_package(xsimd 8 REQUIRED)
 
 add_library(soadyn_simd
+  batch_derivatives.cpp
   batch_dynamics.cpp
   batch_model.cpp
   isa.cpp

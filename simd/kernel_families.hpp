@@ -10,6 +10,7 @@ enum class KernelFamily {
   kAba,   // kernel aba: β̇ by the AB algorithm (kernels/aba_kernel.hpp)
   kRnea,  // kernel rnea: T by Newton–Euler (kernels/rnea_kernel.hpp)
   kCrba,  // kernel crba: the mass matrix by composite rigid bodies (kernels/crba_kernel.hpp)
+  kRneaDeriv,  // kernel rnea_deriv: T, ∂T/∂θ, ∂T/∂β, 𝔐 (kernels/rnea_deriv_kernel.hpp)
 };
 
 }  // namespace soadyn::simd

@@ -1,0 +1,97 @@
+#include "simd/batch_derivatives.hpp"
+
+#include <string>
+
+#include "core/error.hpp"
+#include "simd/isa_entries.hpp"
+
+namespace soadyn::simd {
+
+namespace {
+
+// The kernel's per-link and per-DOF record slots (kernels/rnea_deriv_kernel.hpp).
+constexpr int kLinkSlots = 6 + 6 + 21 + 36;
+constexpr int kColumnSlots = 18;
+constexpr std::size_t kLaneBytes = 64;  // a staged row (one lane value) holds at most 64 bytes
+
+template <typename T>
+void check_rows(const SoaSpan<T>& x, std::ptrdiff_t rows, std::ptrdiff_t batch, const char* what) {
+  const std::string name(what);
+  if (x.rows != rows || x.batch != batch)
+    throw InputError(name + " is " + std::to_string(x.rows) + " rows × " + std::to_string(x.batch) +
+                     " states, expected " + std::to_string(rows) + " × " + std::to_string(batch));
+  if (x.stride < x.batch || (x.data == nullptr && rows > 0 && batch > 0))
+    throw InputError(name + ": stride " + std::to_string(x.stride) + " is smaller than the batch " +
+                     std::to_string(x.batch) + " or the data pointer is null");
+}
+
+}  // namespace
+
+template <typename S>
+int rnea_derivatives_staged_rows(const BatchModel<S>& model) {
+  const int nv = model.nv();
+  return model.nq() + 3 * nv + 3 * nv * nv + kLinkSlots * model.n_links() + kColumnSlots * nv;
+}
+
+template <typename S>
+bool rnea_derivatives_supported(const BatchModel<S>& model) {
+  const KernelModel<S> k = model.kernel_model();
+  for (int i = 0; i < k.n_links; ++i)
+    if (k.links[i].joint == JointType::kUniversal) return false;
+  return true;
+}
+
+template <typename S>
+void batch_rnea_derivatives(const BatchModel<S>& model, BatchWorkspace<S>& ws, SoaIn<S> q,
+                            SoaIn<S> v, SoaIn<S> qdd, SoaOut<S> tau, SoaOut<S> dtau_dq,
+                            SoaOut<S> dtau_dv, SoaOut<S> mass, Isa isa) {
+  if (!rnea_derivatives_supported(model))
+    throw InputError(
+        "the batched derivative kernel does not handle universal joints; use "
+        "inverse_dynamics_derivatives");
+  const std::ptrdiff_t B = q.batch;
+  const int nq = model.nq(), nv = model.nv();
+  check_rows(q, nq, B, "q");
+  check_rows(v, nv, B, "v");
+  check_rows(qdd, nv, B, "qdd");
+  check_rows(tau, nv, B, "tau");
+  check_rows(dtau_dq, nv * nv, B, "dtau_dq");
+  check_rows(dtau_dv, nv * nv, B, "dtau_dv");
+  const bool with_mass = mass.data != nullptr;
+  if (with_mass) check_rows(mass, nv * nv, B, "mass");
+  if (B == 0) return;
+  const std::size_t need =
+      model.record_bytes() +
+      kLaneBytes * static_cast<std::size_t>(rnea_derivatives_staged_rows(model));
+  if (ws.bytes() < need)
+    throw InputError("BatchWorkspace holds " + std::to_string(ws.bytes()) +
+                     " bytes, batch_rnea_derivatives needs " + std::to_string(need) +
+                     " (make it with rnea_derivatives_staged_rows(model))");
+  KernelCall<S> call{};
+  call.in[0] = {q.data, q.stride, nq};
+  call.in[1] = {v.data, v.stride, nv};
+  call.in[2] = {qdd.data, qdd.stride, nv};
+  call.n_in = 3;
+  call.out[0] = {tau.data, tau.stride, nv};
+  call.out[1] = {dtau_dq.data, dtau_dq.stride, nv * nv};
+  call.out[2] = {dtau_dv.data, dtau_dv.stride, nv * nv};
+  // without 𝔐 its rows are still counted as staged rows (the kernel's layout)
+  call.out[3] = {with_mass ? mass.data : nullptr, with_mass ? mass.stride : 0, nv * nv};
+  call.n_out = 4;
+  call.count = static_cast<std::size_t>(B);
+  call.scratch = ws.scratch();
+  call.scratch_bytes = ws.bytes();
+  detail::kernels<KernelFamily::kRneaDeriv, S>(isa).batch(model.kernel_model(), call);
+}
+
+#define SOADYN_INSTANTIATE(S)                                                               \
+  template int rnea_derivatives_staged_rows(const BatchModel<S>&);                          \
+  template bool rnea_derivatives_supported(const BatchModel<S>&);                           \
+  template void batch_rnea_derivatives(const BatchModel<S>&, BatchWorkspace<S>&, SoaIn<S>,  \
+                                       SoaIn<S>, SoaIn<S>, SoaOut<S>, SoaOut<S>, SoaOut<S>, \
+                                       SoaOut<S>, Isa);
+SOADYN_INSTANTIATE(float)
+SOADYN_INSTANTIATE(double)
+#undef SOADYN_INSTANTIATE
+
+}  // namespace soadyn::simd
