@@ -1,7 +1,11 @@
-// Batched derivatives of inverse dynamics on SIMD lanes: one model, B states,
-// one state per lane (simd/kernels/rnea_deriv_kernel.hpp):
+// Batched derivatives of inverse and forward dynamics on SIMD lanes: one
+// model, B states, one state per lane:
 //
 //   batch_rnea_derivatives  T = ID(θ, β, β̇), ∂T/∂θ (tangent space), ∂T/∂β, ∂T/∂β̇ = 𝔐
+//                           (simd/kernels/rnea_deriv_kernel.hpp)
+//   batch_fd_derivatives    β̇ = FD(θ, β, T) by the AB kernel, the above at that β̇, then
+//                           ∂β̇/∂θ = −𝔐⁻¹ ∂T/∂θ, ∂β̇/∂β = −𝔐⁻¹ ∂T/∂β, ∂β̇/∂T = 𝔐⁻¹ by a
+//                           per-lane Cholesky factorisation (simd/kernels/fd_deriv_kernel.hpp)
 //
 // The recursions are core/inverse_dynamics_derivatives.hpp's (docs/derivatives.md)
 // in the kernels' frames; results match it to rounding (tests/simd/rnea_deriv_test.cpp
@@ -35,5 +39,28 @@ template <typename S>
 void batch_rnea_derivatives(const BatchModel<S>& model, BatchWorkspace<S>& ws, SoaIn<S> q,
                             SoaIn<S> v, SoaIn<S> qdd, SoaOut<S> tau, SoaOut<S> dtau_dq,
                             SoaOut<S> dtau_dv, SoaOut<S> mass, Isa isa = active_isa());
+
+// The outputs of batch_fd_derivatives, SoA views of the same batch: β̇ (nv
+// rows), the three matrices (nv² rows each, row r · nv + c holds entry (r, c))
+// and two check rows per lane: row 0 the AB kernel's accuracy margin
+// (simd/batch_dynamics.hpp), row 1 the smallest relative Cholesky pivot
+// min_j L(j, j)² / 𝔐(j, j). A lane passed when both are > 0; a flagged lane's
+// outputs are not to be trusted (parallel/batch_derivatives.hpp redoes it on
+// the checked reference, whose verdict stands).
+template <typename S>
+struct FdDerivativeViews {
+  SoaOut<S> qdd, dqdd_dq, dqdd_dv, dqdd_dtau, check;
+};
+
+// The staged rows a BatchWorkspace needs for batch_fd_derivatives.
+template <typename S>
+int fd_derivatives_staged_rows(const BatchModel<S>& model);
+
+// Never throws for a flagged lane (see FdDerivativeViews); InputError for
+// sizes, a workspace made without fd_derivatives_staged_rows(model) rows, or
+// a model with a universal joint.
+template <typename S>
+void batch_fd_derivatives(const BatchModel<S>& model, BatchWorkspace<S>& ws, SoaIn<S> q, SoaIn<S> v,
+                          SoaIn<S> tau, const FdDerivativeViews<S>& out, Isa isa = active_isa());
 
 }  // namespace soadyn::simd

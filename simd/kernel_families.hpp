@@ -11,6 +11,7 @@ enum class KernelFamily {
   kRnea,  // kernel rnea: T by Newton–Euler (kernels/rnea_kernel.hpp)
   kCrba,  // kernel crba: the mass matrix by composite rigid bodies (kernels/crba_kernel.hpp)
   kRneaDeriv,  // kernel rnea_deriv: T, ∂T/∂θ, ∂T/∂β, 𝔐 (kernels/rnea_deriv_kernel.hpp)
+  kFdDeriv,    // kernel fd_deriv: ∂β̇/∂θ, ∂β̇/∂β, 𝔐⁻¹ by per-lane Cholesky (kernels/fd_deriv_kernel.hpp)
 };
 
 }  // namespace soadyn::simd

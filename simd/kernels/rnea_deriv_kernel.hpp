@@ -19,8 +19,8 @@
 // ≈ 170 per pair of joints.
 //
 // Arguments: in θ (nq rows), β (nv), β̇ (nv); out T (nv rows), ∂T/∂θ and
-// ∂T/∂β (nv² rows each, row r · nv + c holds ∂T(r)/∂x(c)), and 𝔐 (nv² rows,
-// or no data: not written). Allocates nothing: past the link records and
+// ∂T/∂β (nv² rows each, row r · nv + c holds ∂T(r)/∂x(c)), and 𝔐 (nv² rows);
+// T and 𝔐 may have no data (not written). Allocates nothing: past the link records and
 // the staged rows, the scratch holds rnea_deriv_slots(model) lane values of
 // per-link derivative records. Always returns −1 (divides by nothing).
 #pragma once
@@ -217,6 +217,7 @@ int rnea_deriv_block(const KernelModel<ScalarOf<T>>& model, T* records, T* deriv
   const KernelArg<S>& dq_out = io.out[1];
   const KernelArg<S>& dv_out = io.out[2];
   const KernelArg<S>& mass_out = io.out[3];
+  const bool with_tau = tau_out.data != nullptr;
   const bool with_mass = mass_out.data != nullptr;
   const Vec3T<T> g = broadcast<T>(model.gravity);
   const Vec6T<T> base_acceleration{{{T(0), T(0), T(0)}},
@@ -272,9 +273,10 @@ int rnea_deriv_block(const KernelModel<ScalarOf<T>>& model, T* records, T* deriv
     Vec6T<T> Y_M[6], Y_B[6], Y_q[6], Y_v[6];
     for (int c = 0; c < rb; ++c) {
       // Eq. 17b: T(k) = H(k) f(k) + armature β̇
-      store_row<T>(
-          tau_out, ib + c,
-          joint_row_times(Lb, records, c, f) + T(Lb.armature[c]) * load_row<T>(io.in[2], ib + c));
+      if (with_tau)
+        store_row<T>(
+            tau_out, ib + c,
+            joint_row_times(Lb, records, c, f) + T(Lb.armature[c]) * load_row<T>(io.in[2], ib + c));
       const Vec6T<T> H = joint_column(Lb, records, c);
       Y_M[c] = d.R * H;
       Y_B[c] = transpose_times(d.B, H);

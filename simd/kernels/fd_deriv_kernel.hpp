@@ -1,0 +1,92 @@
+// The solves that turn the derivatives of inverse dynamics into those of
+// forward dynamics, on W lanes at once (docs/derivatives.md):
+//   ∂β̇/∂θ = −𝔐⁻¹ ∂T/∂θ,  ∂β̇/∂β = −𝔐⁻¹ ∂T/∂β,  ∂β̇/∂T = 𝔐⁻¹,
+// at T = ID(θ, β, β̇(θ, β, T)), by a dense Cholesky factorisation 𝔐 = L Lᵀ
+// per lane (nv³/6 multiply-adds, nv square roots and divisions) and two
+// triangular solves per right-hand side (nv² each; 3 nv right-hand sides).
+//
+// Arguments: in 𝔐, ∂T/∂θ, ∂T/∂β (nv² rows each, row r · nv + c holds entry
+// (r, c)); out ∂β̇/∂θ, ∂β̇/∂β, 𝔐⁻¹ (nv² rows each, the same layout; they may
+// be the inputs' own rows: each column is read before it is written, and 𝔐
+// is copied into the factor first) and one row receiving per lane the
+// smallest relative pivot min_j L(j, j)² / 𝔐(j, j) (> 0: 𝔐 positive
+// definite to the factorisation; ≤ 0 or NaN: breakdown, the lane's outputs
+// are NaN or meaningless). Allocates nothing: past the link records and the
+// staged rows the scratch holds fd_deriv_slots(nv) lane values (the factor
+// and one column). Always returns −1.
+#pragma once
+
+#include "simd/kernels/driver.hpp"
+
+namespace soadyn::simd::SOADYN_SIMD_NS {
+
+// Lane values of the factor (nv², row-major: L(i, k) below the diagonal,
+// 1 / L(j, j) on it) and one column.
+inline int fd_deriv_slots(int nv) {
+  return nv * nv + nv;
+}
+
+// Solves L Lᵀ x = b in place (forward, then backward substitution), 2 nv²
+// operations.
+template <typename T>
+SOADYN_SIMD_INLINE void cholesky_solve(const T* L, int nv, T* x) {
+  for (int r = 0; r < nv; ++r) {
+    T s = x[r];
+    for (int k = 0; k < r; ++k) s = s - L[r * nv + k] * x[k];
+    x[r] = s * L[r * nv + r];
+  }
+  for (int r = nv - 1; r >= 0; --r) {
+    T s = x[r];
+    for (int k = r + 1; k < nv; ++k) s = s - L[k * nv + r] * x[k];
+    x[r] = s * L[r * nv + r];
+  }
+}
+
+// One block of W states; always returns −1.
+template <typename T>
+int fd_deriv_block(int nv, T* L, const BlockArgs<ScalarOf<T>>& io) {
+  T* x = L + nv * nv;
+  // 𝔐 = L Lᵀ (column by column; the pivot ratio of each column)
+  T pivot = T(1);
+  for (int j = 0; j < nv; ++j) {
+    for (int i = j; i < nv; ++i) {
+      T s = load_row<T>(io.in[0], i * nv + j);
+      for (int k = 0; k < j; ++k) s = s - L[i * nv + k] * L[j * nv + k];
+      if (i == j) {
+        pivot = LaneOps<T>::min(pivot, s / load_row<T>(io.in[0], j * nv + j));
+        L[j * nv + j] = T(1) / LaneOps<T>::sqrt(s);
+      } else {
+        L[i * nv + j] = s * L[j * nv + j];
+      }
+    }
+  }
+  // column c of −𝔐⁻¹ ∂T/∂θ, −𝔐⁻¹ ∂T/∂β and 𝔐⁻¹ e_c
+  for (int c = 0; c < nv; ++c) {
+    for (int which = 0; which < 3; ++which) {
+      for (int r = 0; r < nv; ++r)
+        x[r] = which == 2 ? T(r == c ? 1 : 0) : T(0) - load_row<T>(io.in[1 + which], r * nv + c);
+      cholesky_solve(L, nv, x);
+      for (int r = 0; r < nv; ++r) store_row<T>(io.out[which], r * nv + c, x[r]);
+    }
+  }
+  store_row<T>(io.out[3], 0, pivot);
+  return -1;
+}
+
+// The solves over all lanes of `call`; the factor follows the staged rows.
+template <typename T>
+int fd_deriv_lanes(const KernelModel<ScalarOf<T>>& model, const KernelCall<ScalarOf<T>>& call) {
+  int staged_rows = 0;
+  for (int a = 0; a < call.n_in; ++a) staged_rows += call.in[a].rows;
+  for (int a = 0; a < call.n_out; ++a) staged_rows += call.out[a].rows;
+  // one staged row of W scalars is one lane value
+  T* factor = static_cast<T*>(call.scratch) + model.record_slots + staged_rows;
+  assert(sizeof(T) * static_cast<std::size_t>(model.record_slots + staged_rows +
+                                              fd_deriv_slots(model.nv)) <=
+         call.scratch_bytes);
+  return run_blocks<T>(model, call, [&](T*, const BlockArgs<ScalarOf<T>>& io) {
+    return fd_deriv_block<T>(model.nv, factor, io);
+  });
+}
+
+}  // namespace soadyn::simd::SOADYN_SIMD_NS
