@@ -1,8 +1,11 @@
 #include "parallel/batch_derivatives.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <functional>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "core/derivatives_workspace.hpp"
@@ -10,6 +13,8 @@
 #include "core/forward_dynamics_derivatives.hpp"
 #include "core/inverse_dynamics_derivatives.hpp"
 #include "core/kinematics.hpp"
+#include "parallel/batch_tiles.hpp"
+#include "simd/batch_derivatives.hpp"
 
 namespace soadyn {
 
@@ -79,6 +84,92 @@ void store(const VecX<S>& x, S* to, std::size_t s, int nv) {
   Eigen::Map<VecX<S>>(to + s * static_cast<std::size_t>(nv), nv) = x;
 }
 
+// The reference for one state into row s of the outputs (NaN-filled on failure).
+template <typename S>
+StateStatus reference_fd(const Chain<S>& model, DerivativesWorkspace<S>& ws, FdDerivatives<S>& f,
+                         const S* q, const S* v, const S* tau, const FdDerivativeOutputs<S>& out,
+                         std::size_t s) {
+  const int nq = model.nq(), nv = model.nv();
+  const auto ps = static_cast<std::ptrdiff_t>(s);
+  const StateStatus status = forward_dynamics_derivatives_checked(
+      model, ws, ConstMap<S>(q + ps * nq, nq), ConstMap<S>(v + ps * nv, nv),
+      ConstMap<S>(tau + ps * nv, nv), f);
+  store(f.qdd, out.qdd, s, nv);
+  store(f.dqdd_dq, out.dqdd_dq, s, nv);
+  store(f.dqdd_dv, out.dqdd_dv, s, nv);
+  store(f.dqdd_dtau, out.dqdd_dtau, s, nv);
+  return status;
+}
+
+template <typename S>
+bool all_finite(const S* x, std::size_t n) {
+  for (std::size_t k = 0; k < n; ++k)
+    if (!std::isfinite(x[k])) return false;
+  return true;
+}
+
+// The kernels' constants: BatchModel is derived from the double chain.
+template <typename S>
+simd::BatchModel<S> batch_model(const Chain<S>& model) {
+  if constexpr (std::is_same_v<S, double>)
+    return simd::BatchModel<S>(model);
+  else
+    return simd::BatchModel<S>(model.template cast<double>());
+}
+
+// One thread's scratch: the SIMD workspace, SoA tiles of kTileStates lanes
+// (one per field, `rows` each) and the reference's workspace for redone lanes.
+template <typename S>
+struct SimdScratch {
+  SimdScratch(const Chain<S>& model, const simd::BatchModel<S>& bm, int staged_rows,
+              const std::vector<int>& rows)
+      : ws(bm, staged_rows), reference_ws(model), reference_out(model) {
+    for (int r : rows) fields.emplace_back(r, static_cast<std::ptrdiff_t>(kTileStates));
+  }
+  simd::BatchWorkspace<S> ws;
+  std::vector<simd::SoaBatch<S>> fields;
+  DerivativesWorkspace<S> reference_ws;
+  FdDerivatives<S> reference_out;
+  // The first `count` lanes of field f.
+  simd::SoaView<S> view(std::size_t f, std::ptrdiff_t count) {
+    simd::SoaBatch<S>& x = fields[f];
+    return {x.data(), x.rows(), count, x.stride()};
+  }
+};
+
+// Runs tile(scratch, first, count, report) over tiles of kTileStates states,
+// each thread with its own scratch and report; the reports merged in order.
+template <typename S, typename Tile>
+BatchReport for_each_tile(int batch, const ParallelOptions& options,
+                          const std::function<SimdScratch<S>()>& make, Tile tile) {
+  const auto B = static_cast<std::size_t>(batch);
+  std::vector<SimdScratch<S>> scratch;
+  scratch.reserve(static_cast<std::size_t>(options.threads));
+  for (int t = 0; t < options.threads; ++t) scratch.push_back(make());
+  std::vector<BatchReport> reports(static_cast<std::size_t>(options.threads), BatchReport(B));
+  for_each_block((B + kTileStates - 1) / kTileStates, options, [&](std::size_t block, int thread) {
+    const std::size_t first = block * kTileStates;
+    const auto t = static_cast<std::size_t>(thread);
+    tile(scratch[t], first, std::min(kTileStates, B - first), reports[t]);
+  });
+  BatchReport report(B);
+  for (BatchReport& r : reports) report.merge(std::move(r));
+  return report;
+}
+
+bool has_universal_joint(const JointType* types, int n) {
+  for (int i = 0; i < n; ++i)
+    if (types[i] == JointType::kUniversal) return true;
+  return false;
+}
+
+template <typename S>
+bool kernels_handle(const Chain<S>& model) {
+  std::vector<JointType> types;
+  for (const Link<S>& l : model.links()) types.push_back(l.joint.type);
+  return !has_universal_joint(types.data(), static_cast<int>(types.size()));
+}
+
 }  // namespace
 
 template <typename S>
@@ -87,58 +178,123 @@ BatchReport batch_fd_derivatives(const Chain<S>& model, int batch, const S* q, c
                                  const ParallelOptions& options) {
   check_states(model, batch, q, v, tau, "tau");
   const int nq = model.nq(), nv = model.nv();
-  using ThreadScratch = Scratch<S, FdDerivatives>;
-  return for_each_state<ThreadScratch>(
-      model, batch, options, [&](ThreadScratch& t, std::size_t s, BatchReport& report) {
-        const auto ps = static_cast<std::ptrdiff_t>(s);
-        // Failed states come out NaN-filled (forward_dynamics_derivatives_checked).
-        report.add(s, forward_dynamics_derivatives_checked(
-                          model, t.ws, ConstMap<S>(q + ps * nq, nq), ConstMap<S>(v + ps * nv, nv),
-                          ConstMap<S>(tau + ps * nv, nv), t.out));
-        store(t.out.qdd, out.qdd, s, nv);
-        store(t.out.dqdd_dq, out.dqdd_dq, s, nv);
-        store(t.out.dqdd_dv, out.dqdd_dv, s, nv);
-        store(t.out.dqdd_dtau, out.dqdd_dtau, s, nv);
+  if (!kernels_handle(model)) {
+    using ThreadScratch = Scratch<S, FdDerivatives>;
+    return for_each_state<ThreadScratch>(
+        model, batch, options, [&](ThreadScratch& t, std::size_t s, BatchReport& report) {
+          report.add(s, reference_fd(model, t.ws, t.out, q, v, tau, out, s));
+        });
+  }
+  const simd::BatchModel<S> bm = batch_model(model);
+  const int nv2 = nv * nv;
+  enum { kQ, kV, kTau, kQdd, kDq, kDv, kDtau, kCheck };
+  const auto make = [&] {
+    return SimdScratch<S>(model, bm, simd::fd_derivatives_staged_rows(bm),
+                          {nq, nv, nv, nv, nv2, nv2, nv2, 2});
+  };
+  return for_each_tile<S>(
+      batch, options, make,
+      [&](SimdScratch<S>& t, std::size_t first, std::size_t count, BatchReport& report) {
+        const auto n = static_cast<std::ptrdiff_t>(count);
+        const auto f = static_cast<std::ptrdiff_t>(first);
+        simd::pack(q + f * nq, t.view(kQ, n));
+        simd::pack(v + f * nv, t.view(kV, n));
+        simd::pack(tau + f * nv, t.view(kTau, n));
+        simd::batch_fd_derivatives(
+            bm, t.ws, t.view(kQ, n), t.view(kV, n), t.view(kTau, n),
+            {t.view(kQdd, n), t.view(kDq, n), t.view(kDv, n), t.view(kDtau, n), t.view(kCheck, n)});
+        simd::unpack<S>(t.view(kQdd, n), out.qdd + f * nv);
+        simd::unpack<S>(t.view(kDq, n), out.dqdd_dq + f * nv2);
+        simd::unpack<S>(t.view(kDv, n), out.dqdd_dv + f * nv2);
+        simd::unpack<S>(t.view(kDtau, n), out.dqdd_dtau + f * nv2);
+        const simd::SoaBatch<S>& check = t.fields[kCheck];
+        for (std::size_t k = 0; k < count; ++k) {
+          const std::size_t s = first + k;
+          const auto lane = static_cast<std::ptrdiff_t>(k);
+          const bool passed = check(0, lane) > S(0) && check(1, lane) > S(0) &&
+                              all_finite(out.qdd + s * nv, static_cast<std::size_t>(nv)) &&
+                              all_finite(out.dqdd_dq + s * nv2, static_cast<std::size_t>(nv2)) &&
+                              all_finite(out.dqdd_dv + s * nv2, static_cast<std::size_t>(nv2)) &&
+                              all_finite(out.dqdd_dtau + s * nv2, static_cast<std::size_t>(nv2));
+          if (passed) continue;
+          // the checked reference decides (and NaN-fills a failed state)
+          report.add(s, reference_fd(model, t.reference_ws, t.reference_out, q, v, tau, out, s));
+        }
       });
 }
 
-BatchReport batch_id_derivatives(const Chain<double>& model, int batch, const double* q,
-                                 const double* v, const double* qdd, const IdDerivativeArrays& out,
+template <typename S>
+BatchReport batch_id_derivatives(const Chain<S>& model, int batch, const S* q, const S* v,
+                                 const S* qdd, const IdDerivativeOutputs<S>& out,
                                  const ParallelOptions& options) {
   check_states(model, batch, q, v, qdd, "qdd");
-  const int nq = model.nq(), nv = model.nv();
-  using ThreadScratch = Scratch<double, IdDerivatives>;
-  return for_each_state<ThreadScratch>(
-      model, batch, options, [&](ThreadScratch& t, std::size_t s, BatchReport& report) {
-        const auto ps = static_cast<std::ptrdiff_t>(s);
-        inverse_dynamics_derivatives(model, t.ws, ConstMap<double>(q + ps * nq, nq),
-                                     ConstMap<double>(v + ps * nv, nv),
-                                     ConstMap<double>(qdd + ps * nv, nv), t.out);
-        if (!t.out.tau.allFinite() || !t.out.dtau_dq.allFinite() || !t.out.dtau_dv.allFinite() ||
-            !t.out.dtau_dqdd.allFinite()) {
-          // Valid input whose forces overflow: no joint to blame.
-          report.add(s, StateStatus{Failure::kNonFinite, -1,
-                                    "the inverse dynamics or its derivatives are not finite"});
-          const double nan = std::numeric_limits<double>::quiet_NaN();
-          t.out.tau.setConstant(nan);
-          t.out.dtau_dq.setConstant(nan);
-          t.out.dtau_dv.setConstant(nan);
-          t.out.dtau_dqdd.setConstant(nan);
-        }
-        store(t.out.tau, out.tau, s, nv);
-        store(t.out.dtau_dq, out.dtau_dq, s, nv);
-        store(t.out.dtau_dv, out.dtau_dv, s, nv);
-        store(t.out.dtau_dqdd, out.dtau_dqdd, s, nv);
+  const int nq = model.nq(), nv = model.nv(), nv2 = nv * nv;
+  const auto not_finite = [&](std::size_t s, BatchReport& report) {
+    // Valid input whose forces overflow: no joint to blame.
+    report.add(s, StateStatus{Failure::kNonFinite, -1,
+                              "the inverse dynamics or its derivatives are not finite"});
+    const S nan = std::numeric_limits<S>::quiet_NaN();
+    std::fill_n(out.tau + s * nv, nv, nan);
+    std::fill_n(out.dtau_dq + s * nv2, nv2, nan);
+    std::fill_n(out.dtau_dv + s * nv2, nv2, nan);
+    std::fill_n(out.dtau_dqdd + s * nv2, nv2, nan);
+  };
+  const auto finite = [&](std::size_t s) {
+    return all_finite(out.tau + s * nv, static_cast<std::size_t>(nv)) &&
+           all_finite(out.dtau_dq + s * nv2, static_cast<std::size_t>(nv2)) &&
+           all_finite(out.dtau_dv + s * nv2, static_cast<std::size_t>(nv2)) &&
+           all_finite(out.dtau_dqdd + s * nv2, static_cast<std::size_t>(nv2));
+  };
+  if (!kernels_handle(model)) {
+    using ThreadScratch = Scratch<S, IdDerivatives>;
+    return for_each_state<ThreadScratch>(
+        model, batch, options, [&](ThreadScratch& t, std::size_t s, BatchReport& report) {
+          const auto ps = static_cast<std::ptrdiff_t>(s);
+          inverse_dynamics_derivatives(model, t.ws, ConstMap<S>(q + ps * nq, nq),
+                                       ConstMap<S>(v + ps * nv, nv), ConstMap<S>(qdd + ps * nv, nv),
+                                       t.out);
+          store(t.out.tau, out.tau, s, nv);
+          store(t.out.dtau_dq, out.dtau_dq, s, nv);
+          store(t.out.dtau_dv, out.dtau_dv, s, nv);
+          store(t.out.dtau_dqdd, out.dtau_dqdd, s, nv);
+          if (!finite(s)) not_finite(s, report);
+        });
+  }
+  const simd::BatchModel<S> bm = batch_model(model);
+  enum { kQ, kV, kQdd, kTau, kDq, kDv, kMass };
+  const auto make = [&] {
+    return SimdScratch<S>(model, bm, simd::rnea_derivatives_staged_rows(bm),
+                          {nq, nv, nv, nv, nv2, nv2, nv2});
+  };
+  return for_each_tile<S>(
+      batch, options, make,
+      [&](SimdScratch<S>& t, std::size_t first, std::size_t count, BatchReport& report) {
+        const auto n = static_cast<std::ptrdiff_t>(count);
+        const auto f = static_cast<std::ptrdiff_t>(first);
+        simd::pack(q + f * nq, t.view(kQ, n));
+        simd::pack(v + f * nv, t.view(kV, n));
+        simd::pack(qdd + f * nv, t.view(kQdd, n));
+        simd::batch_rnea_derivatives(bm, t.ws, t.view(kQ, n), t.view(kV, n), t.view(kQdd, n),
+                                     t.view(kTau, n), t.view(kDq, n), t.view(kDv, n),
+                                     t.view(kMass, n));
+        simd::unpack<S>(t.view(kTau, n), out.tau + f * nv);
+        simd::unpack<S>(t.view(kDq, n), out.dtau_dq + f * nv2);
+        simd::unpack<S>(t.view(kDv, n), out.dtau_dv + f * nv2);
+        simd::unpack<S>(t.view(kMass, n), out.dtau_dqdd + f * nv2);
+        for (std::size_t s = first; s < first + count; ++s)
+          if (!finite(s)) not_finite(s, report);
       });
 }
 
-template BatchReport batch_fd_derivatives<double>(const Chain<double>&, int, const double*,
-                                                  const double*, const double*,
-                                                  const FdDerivativeOutputs<double>&,
-                                                  const ParallelOptions&);
-template BatchReport batch_fd_derivatives<float>(const Chain<float>&, int, const float*,
-                                                 const float*, const float*,
-                                                 const FdDerivativeOutputs<float>&,
-                                                 const ParallelOptions&);
+#define SOADYN_INSTANTIATE(S)                                                                      \
+  template BatchReport batch_fd_derivatives<S>(const Chain<S>&, int, const S*, const S*, const S*, \
+                                               const FdDerivativeOutputs<S>&,                      \
+                                               const ParallelOptions&);                            \
+  template BatchReport batch_id_derivatives<S>(const Chain<S>&, int, const S*, const S*, const S*, \
+                                               const IdDerivativeOutputs<S>&,                      \
+                                               const ParallelOptions&);
+SOADYN_INSTANTIATE(float)
+SOADYN_INSTANTIATE(double)
+#undef SOADYN_INSTANTIATE
 
 }  // namespace soadyn

@@ -1,10 +1,16 @@
 // Dynamics derivatives of B independent states on batch-first row-major
-// arrays, spread over threads in blocks of states with one
-// DerivativesWorkspace per thread. These back the Python
-// Model.fd_derivatives / Model.id_derivatives. Today each state runs the
-// scalar reference of core/ (core/forward_dynamics_derivatives.hpp,
-// core/inverse_dynamics_derivatives.hpp); the batched SIMD kernels will
-// replace it behind the same functions.
+// arrays, spread over threads in tiles of 64 states (parallel/batch_tiles.hpp)
+// with one SIMD workspace per thread. These back the Python
+// Model.fd_derivatives / Model.id_derivatives, `soadyn fd --derivatives` and
+// `soadyn bench derivatives`. Each tile runs the batched SIMD kernels of
+// simd/batch_derivatives.hpp on the active ISA (one state per lane): ∇FD is
+// the AB kernel, the ∇ID kernel and per-lane Cholesky solves; every lane the
+// kernels' checks flag (the AB accuracy check, a non-positive Cholesky pivot)
+// or whose results are not finite is redone on the checked scalar reference
+// (core/forward_dynamics_derivatives.hpp), whose verdict stands — so the
+// derivatives refuse exactly the states the reference refuses. Models with a
+// universal joint, which the kernels do not handle, run the reference state
+// by state (core/inverse_dynamics_derivatives.hpp).
 //
 // Layouts: q (B, nq); v, tau, qdd (B, nv); each matrix (B, nv, nv), row-major
 // (entry (s, r, c) at s·nv² + r·nv + c); configuration derivatives in the
@@ -17,7 +23,7 @@
 // (kTinyJointInertia), a non-finite result (kNonFinite) — has every output
 // NaN and is listed in the returned BatchReport; the other states are
 // computed. Results, the report included, are bitwise the same for every
-// thread count and backend.
+// thread count and backend (a lane's result does not depend on its tile).
 #pragma once
 
 #include "core/chain.hpp"
@@ -37,12 +43,14 @@ struct FdDerivativeOutputs {
 using FdDerivativeArrays = FdDerivativeOutputs<double>;
 
 // Outputs of batch_id_derivatives, all required.
-struct IdDerivativeArrays {
-  double* tau;        // (B, nv)
-  double* dtau_dq;    // (B, nv, nv)
-  double* dtau_dv;    // (B, nv, nv)
-  double* dtau_dqdd;  // (B, nv, nv): the mass matrix
+template <typename S>
+struct IdDerivativeOutputs {
+  S* tau;        // (B, nv)
+  S* dtau_dq;    // (B, nv, nv)
+  S* dtau_dv;    // (B, nv, nv)
+  S* dtau_dqdd;  // (B, nv, nv): the mass matrix
 };
+using IdDerivativeArrays = IdDerivativeOutputs<double>;
 
 // S = double or float (the CLI's --precision f32; the model in that
 // precision, e.g. PreparedModel::chain_in<float>()).
@@ -51,8 +59,9 @@ BatchReport batch_fd_derivatives(const Chain<S>& model, int batch, const S* q, c
                                  const S* tau, const FdDerivativeOutputs<S>& out,
                                  const ParallelOptions& options);
 
-BatchReport batch_id_derivatives(const Chain<double>& model, int batch, const double* q,
-                                 const double* v, const double* qdd, const IdDerivativeArrays& out,
+template <typename S>
+BatchReport batch_id_derivatives(const Chain<S>& model, int batch, const S* q, const S* v,
+                                 const S* qdd, const IdDerivativeOutputs<S>& out,
                                  const ParallelOptions& options);
 
 }  // namespace soadyn

@@ -1,5 +1,6 @@
 // The batched derivatives (parallel/batch_derivatives.hpp): state by state the
-// core reference, in the documented row-major layout, bitwise the same for
+// core reference to rounding (the SIMD kernels; tests/simd/rnea_deriv_test.cpp
+// and fd_deriv_test.cpp bound them), in the documented row-major layout, bitwise the same for
 // every thread count; bad input refused before any work naming the state;
 // failed states NaN-filled and every one of them reported.
 #include "parallel/batch_derivatives.hpp"
@@ -59,11 +60,18 @@ MatX<double> block(const std::vector<double>& x, int s, int nv) {
       x.data() + static_cast<std::ptrdiff_t>(s) * nv * nv, nv, nv);
 }
 
+// Within 1e-12 of the reference, relative to its norm (the arms here: the
+// kernels' measured worst is 2e-14, tests/simd/fd_deriv_test.cpp).
+template <typename A, typename B>
+bool close(const A& x, const B& ref) {
+  return (x - ref).norm() <= 1e-12 * std::max(1.0, static_cast<double>(ref.norm()));
+}
+
 ParallelOptions threads(int n) {
   return ParallelOptions{n, default_backend()};
 }
 
-TEST(BatchDerivatives, EachStateIsTheCoreReferenceInRowMajorLayout) {
+TEST(BatchDerivatives, EachStateMatchesTheCoreReferenceInRowMajorLayout) {
   for (const Chain<double>& model :
        {bundled_arms()[0], load_model(model_path("humanoid_arm.json"))}) {
     SCOPED_TRACE(model.name());
@@ -81,16 +89,16 @@ TEST(BatchDerivatives, EachStateIsTheCoreReferenceInRowMajorLayout) {
     for (int s = 0; s < b.B; ++s) {
       forward_dynamics_derivatives(model, ws, b.state(b.q, s, b.nq), b.state(b.v, s, b.nv),
                                    b.state(b.u, s, b.nv), f);
-      EXPECT_EQ(b.state(fd.vec, s, b.nv), f.qdd);
-      EXPECT_EQ(block(fd.m1, s, b.nv), f.dqdd_dq);
-      EXPECT_EQ(block(fd.m2, s, b.nv), f.dqdd_dv);
-      EXPECT_EQ(block(fd.m3, s, b.nv), f.dqdd_dtau);
+      EXPECT_TRUE(close(b.state(fd.vec, s, b.nv), f.qdd));
+      EXPECT_TRUE(close(block(fd.m1, s, b.nv), f.dqdd_dq));
+      EXPECT_TRUE(close(block(fd.m2, s, b.nv), f.dqdd_dv));
+      EXPECT_TRUE(close(block(fd.m3, s, b.nv), f.dqdd_dtau));
       inverse_dynamics_derivatives(model, ws, b.state(b.q, s, b.nq), b.state(b.v, s, b.nv),
                                    b.state(b.u, s, b.nv), d);
-      EXPECT_EQ(b.state(id.vec, s, b.nv), d.tau);
-      EXPECT_EQ(block(id.m1, s, b.nv), d.dtau_dq);
-      EXPECT_EQ(block(id.m2, s, b.nv), d.dtau_dv);
-      EXPECT_EQ(block(id.m3, s, b.nv), d.dtau_dqdd);
+      EXPECT_TRUE(close(b.state(id.vec, s, b.nv), d.tau));
+      EXPECT_TRUE(close(block(id.m1, s, b.nv), d.dtau_dq));
+      EXPECT_TRUE(close(block(id.m2, s, b.nv), d.dtau_dv));
+      EXPECT_TRUE(close(block(id.m3, s, b.nv), d.dtau_dqdd));
     }
   }
 }
