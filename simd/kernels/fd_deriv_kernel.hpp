@@ -27,12 +27,12 @@ inline int fd_deriv_slots(int nv) {
 }
 
 // Solves L Lᵀ x = b in place (forward, then backward substitution), 2 nv²
-// operations.
+// operations; b(r) = 0 for r < first (𝔐⁻¹'s unit columns) skips their share.
 template <typename T>
-SOADYN_SIMD_INLINE void cholesky_solve(const T* L, int nv, T* x) {
-  for (int r = 0; r < nv; ++r) {
+SOADYN_SIMD_INLINE void cholesky_solve(const T* L, int nv, int first, T* x) {
+  for (int r = first; r < nv; ++r) {
     T s = x[r];
-    for (int k = 0; k < r; ++k) s = s - L[r * nv + k] * x[k];
+    for (int k = first; k < r; ++k) s = s - L[r * nv + k] * x[k];
     x[r] = s * L[r * nv + r];
   }
   for (int r = nv - 1; r >= 0; --r) {
@@ -65,7 +65,7 @@ int fd_deriv_block(int nv, T* L, const BlockArgs<ScalarOf<T>>& io) {
     for (int which = 0; which < 3; ++which) {
       for (int r = 0; r < nv; ++r)
         x[r] = which == 2 ? T(r == c ? 1 : 0) : T(0) - load_row<T>(io.in[1 + which], r * nv + c);
-      cholesky_solve(L, nv, x);
+      cholesky_solve(L, nv, which == 2 ? c : 0, x);
       for (int r = 0; r < nv; ++r) store_row<T>(io.out[which], r * nv + c, x[r]);
     }
   }

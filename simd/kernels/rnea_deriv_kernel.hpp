@@ -150,18 +150,55 @@ SOADYN_SIMD_INLINE void add_to(Sym6T<T>& P, const Sym6T<T>& X) {
   for (int c = 0; c < 3; ++c) P.B.m[r][c] = P.B.m[r][c] + X.B.m[r][c];
 }
 
+// x × e_j and e_j × x for a unit 3-vector e_j: components moved, no products.
+template <typename T>
+SOADYN_SIMD_INLINE Vec3T<T> cross_unit(const Vec3T<T>& x, int j) {
+  if (j == 0) return {{T(0), x[2], T(0) - x[1]}};
+  if (j == 1) return {{T(0) - x[2], T(0), x[0]}};
+  return {{x[1], T(0) - x[0], T(0)}};
+}
+
+template <typename T>
+SOADYN_SIMD_INLINE Vec3T<T> unit_cross(int j, const Vec3T<T>& x) {
+  if (j == 0) return {{T(0), T(0) - x[2], x[1]}};
+  if (j == 1) return {{x[2], T(0), T(0) - x[0]}};
+  return {{T(0) - x[1], x[0], T(0)}};
+}
+
+// V × e_k and e_k ×* f for the unit spatial vector e_k (k = 0 … 5).
+template <typename T>
+SOADYN_SIMD_INLINE Vec6T<T> motion_cross_unit(const Vec6T<T>& V, int k) {
+  if (k < 3) return {cross_unit(V.ang, k), cross_unit(V.lin, k)};
+  return {{{T(0), T(0), T(0)}}, cross_unit(V.ang, k - 3)};
+}
+
+template <typename T>
+SOADYN_SIMD_INLINE Vec6T<T> unit_force_cross(int k, const Vec6T<T>& f) {
+  if (k < 3) return {unit_cross(k, f.ang), unit_cross(k, f.lin)};
+  return {unit_cross(k - 3, f.lin), {{T(0), T(0), T(0)}}};
+}
+
+// Column k of a symmetric 6 × 6.
+template <typename T>
+SOADYN_SIMD_INLINE Vec6T<T> column(const Sym6T<T>& P, int k) {
+  if (k < 3)
+    return {{{P.A(0, k), P.A(1, k), P.A(2, k)}}, {{P.B.m[k][0], P.B.m[k][1], P.B.m[k][2]}}};
+  return {{{P.B.m[0][k - 3], P.B.m[1][k - 3], P.B.m[2][k - 3]}},
+          {{P.C(0, k - 3), P.C(1, k - 3), P.C(2, k - 3)}}};
+}
+
 // B(k) of link k alone (core/inverse_dynamics_derivatives.cpp, velocity_inertia):
-//   B u = V ×* (M u) − M (V × u) + u ×* (M V), column by column; h = M V.
+//   B e_k = V ×* (M e_k) − M (V × e_k) + e_k ×* h,  h = M V,
+// column by column (≈ 75 operations each).
 template <typename T>
 Dense6T<T> velocity_inertia(const LinkConstants<ScalarOf<T>>& L, const Vec6T<T>& V,
                             const Vec6T<T>& h) {
+  const Sym6T<T> M = rigid_inertia<T>(L);
   Dense6T<T> B;
-  for (int k = 0; k < 6; ++k) {
-    Vec6T<T> e = zero_motion<T>();
-    (k < 3 ? e.ang : e.lin)[k % 3] = T(1);
-    B.col[k] =
-        force_cross(V, rigid_times(L, e)) - rigid_times(L, motion_cross(V, e)) + force_cross(e, h);
-  }
+  SOADYN_SIMD_UNROLL
+  for (int k = 0; k < 6; ++k)
+    B.col[k] = force_cross(V, column(M, k)) - rigid_times(L, motion_cross_unit(V, k)) +
+               unit_force_cross(k, h);
   return B;
 }
 
@@ -184,13 +221,12 @@ SOADYN_SIMD_INLINE Dense6T<T> dense_to_parent(const Frame& X, const Dense6T<T>& 
   return transposed(Y);
 }
 
-// Column r of H*(k): e_z or [0; e_z] on a fast link.
-template <typename T>
-SOADYN_SIMD_INLINE Vec6T<T> joint_column(const LinkConstants<ScalarOf<T>>& L, T* records, int r) {
-  if (!L.fast) return general_record(records, L).H[r];
-  Vec6T<T> h = zero_motion<T>();
-  (L.joint == JointType::kRevolute ? h.ang : h.lin)[2] = T(1);
-  return h;
+// The joint matrix H*(k) column by column: on a fast link the unit vector
+// e_k with k = 2 (revolute: e_z) or 5 (prismatic: [0; e_z]), whose products
+// below are component picks; on a general link the record's columns.
+template <typename S>
+SOADYN_SIMD_INLINE int fast_axis(const LinkConstants<S>& L) {
+  return L.joint == JointType::kRevolute ? 2 : 5;
 }
 
 // H(k) row r times a force: one component on a fast link.
@@ -198,7 +234,50 @@ template <typename T>
 SOADYN_SIMD_INLINE T joint_row_times(const LinkConstants<ScalarOf<T>>& L, T* records, int r,
                                      const Vec6T<T>& f) {
   if (!L.fast) return dot(general_record(records, L).H[r], f);
-  return L.joint == JointType::kRevolute ? f.ang[2] : f.lin[2];
+  return component(f, fast_axis(L));
+}
+
+// R H*(k) column r (R symmetric), B H*(k) and Bᵀ H*(k) column r.
+template <typename T>
+SOADYN_SIMD_INLINE Vec6T<T> times_joint_column(const Sym6T<T>& R,
+                                               const LinkConstants<ScalarOf<T>>& L, T* records,
+                                               int r) {
+  if (!L.fast) return R * general_record(records, L).H[r];
+  return column(R, fast_axis(L));
+}
+
+template <typename T>
+SOADYN_SIMD_INLINE Vec6T<T> times_joint_column(const Dense6T<T>& B,
+                                               const LinkConstants<ScalarOf<T>>& L, T* records,
+                                               int r) {
+  if (!L.fast) return B * general_record(records, L).H[r];
+  return B.col[fast_axis(L)];
+}
+
+template <typename T>
+SOADYN_SIMD_INLINE Vec6T<T> transpose_times_joint_column(const Dense6T<T>& B,
+                                                         const LinkConstants<ScalarOf<T>>& L,
+                                                         T* records, int r) {
+  if (!L.fast) return transpose_times(B, general_record(records, L).H[r]);
+  const int k = fast_axis(L);
+  return {{{component(B.col[0], k), component(B.col[1], k), component(B.col[2], k)}},
+          {{component(B.col[3], k), component(B.col[4], k), component(B.col[5], k)}}};
+}
+
+// V × H*(k) column r and H*(k) column r ×* f.
+template <typename T>
+SOADYN_SIMD_INLINE Vec6T<T> cross_joint_column(const Vec6T<T>& V,
+                                               const LinkConstants<ScalarOf<T>>& L, T* records,
+                                               int r) {
+  if (!L.fast) return motion_cross(V, general_record(records, L).H[r]);
+  return motion_cross_unit(V, fast_axis(L));
+}
+
+template <typename T>
+SOADYN_SIMD_INLINE Vec6T<T> joint_column_force_cross(const LinkConstants<ScalarOf<T>>& L,
+                                                     T* records, int r, const Vec6T<T>& f) {
+  if (!L.fast) return force_cross(general_record(records, L).H[r], f);
+  return unit_force_cross(fast_axis(L), f);
 }
 
 template <typename T>
@@ -239,10 +318,16 @@ int rnea_deriv_block(const KernelModel<ScalarOf<T>>& model, T* records, T* deriv
     const Vec6T<T> A_plus = motion_to_child(
         L, records, p >= 0 ? deriv_link(deriv, p, model.links[p]).A : base_acceleration);
     Vec6T<T> dV = zero_motion<T>(), dA = zero_motion<T>();
-    for (int r = 0; r < L.nv; ++r) {
-      const Vec6T<T> h = joint_column(L, records, r);
-      dV = dV + scaled(load_row<T>(io.in[1], L.iv + r), h);
-      dA = dA + scaled(load_row<T>(io.in[2], L.iv + r), h);
+    if (L.fast) {
+      const int k = fast_axis(L);
+      (k < 3 ? dV.ang : dV.lin)[k % 3] = load_row<T>(io.in[1], L.iv);
+      (k < 3 ? dA.ang : dA.lin)[k % 3] = load_row<T>(io.in[2], L.iv);
+    } else {
+      for (int r = 0; r < L.nv; ++r) {
+        const Vec6T<T>& h = general_record(records, L).H[r];
+        dV = dV + scaled(load_row<T>(io.in[1], L.iv + r), h);
+        dA = dA + scaled(load_row<T>(io.in[2], L.iv + r), h);
+      }
     }
     // Eq. 17a: V(k) = V⁺ + H* β;  A(k) = A⁺ + H* β̇ + V(k) × H* β
     d.V = V_plus + dV;
@@ -254,11 +339,11 @@ int rnea_deriv_block(const KernelModel<ScalarOf<T>>& model, T* records, T* deriv
     d.B = velocity_inertia(L, d.V, h);
     DerivJointColumns<T>* cols = deriv_columns(deriv, i, L);
     for (int r = 0; r < L.nv; ++r) {
-      const Vec6T<T> H = joint_column(L, records, r);
       // Ḣ = V⁺ × H*,  Ḧ = A⁺ × H* + V⁺ × Ḣ,  Γ = Ḣ + V(k) × H*
-      cols[r].H_dot = motion_cross(V_plus, H);
-      cols[r].H_ddot = motion_cross(A_plus, H) + motion_cross(V_plus, cols[r].H_dot);
-      cols[r].Gamma = cols[r].H_dot + motion_cross(d.V, H);
+      cols[r].H_dot = cross_joint_column(V_plus, L, records, r);
+      cols[r].H_ddot =
+          cross_joint_column(A_plus, L, records, r) + motion_cross(V_plus, cols[r].H_dot);
+      cols[r].Gamma = cols[r].H_dot + cross_joint_column(d.V, L, records, r);
     }
   }
 
@@ -277,11 +362,10 @@ int rnea_deriv_block(const KernelModel<ScalarOf<T>>& model, T* records, T* deriv
         store_row<T>(
             tau_out, ib + c,
             joint_row_times(Lb, records, c, f) + T(Lb.armature[c]) * load_row<T>(io.in[2], ib + c));
-      const Vec6T<T> H = joint_column(Lb, records, c);
-      Y_M[c] = d.R * H;
-      Y_B[c] = transpose_times(d.B, H);
+      Y_M[c] = times_joint_column(d.R, Lb, records, c);
+      Y_B[c] = transpose_times_joint_column(d.B, Lb, records, c);
       Y_q[c] = d.R * cols[c].H_ddot + d.B * cols[c].H_dot;
-      Y_v[c] = d.R * cols[c].Gamma + d.B * H;
+      Y_v[c] = d.R * cols[c].Gamma + times_joint_column(d.B, Lb, records, c);
     }
     for (int c = 0; c < rb; ++c) {
       for (int r = 0; r < rb; ++r) {
@@ -296,7 +380,7 @@ int rnea_deriv_block(const KernelModel<ScalarOf<T>>& model, T* records, T* deriv
         }
       }
       // rows inboard of b also see f(b) turned by the twist H*(b) δ
-      Y_q[c] = Y_q[c] + force_cross(joint_column(Lb, records, c), f);
+      Y_q[c] = Y_q[c] + joint_column_force_cross(Lb, records, c, f);
     }
     // towards the base: φ(a, b) one link at a time
     for (int l = b, a = parent_of(b); a >= 0; l = a, a = parent_of(a)) {
@@ -312,7 +396,6 @@ int rnea_deriv_block(const KernelModel<ScalarOf<T>>& model, T* records, T* deriv
       const DerivJointColumns<T>* cols_a = deriv_columns(deriv, a, La);
       for (int r = 0; r < La.nv; ++r) {
         const int row = La.iv + r;
-        const Vec6T<T> Ha = joint_column(La, records, r);
         for (int c = 0; c < rb; ++c) {
           const int col = ib + c;
           // joint a inboard of the moved joint b
@@ -321,7 +404,8 @@ int rnea_deriv_block(const KernelModel<ScalarOf<T>>& model, T* records, T* deriv
           // joint b outboard of the moved joint a
           store_row<T>(dq_out, col * nv + row,
                        dot(Y_M[c], cols_a[r].H_ddot) + dot(Y_B[c], cols_a[r].H_dot));
-          store_row<T>(dv_out, col * nv + row, dot(Y_M[c], cols_a[r].Gamma) + dot(Y_B[c], Ha));
+          store_row<T>(dv_out, col * nv + row,
+                       dot(Y_M[c], cols_a[r].Gamma) + joint_row_times(La, records, r, Y_B[c]));
           // Eq. 28: 𝔐(a, b) = H(a) φ(a, b) R(b) H*(b) = 𝔐*(b, a)
           if (with_mass) {
             const T m = joint_row_times(La, records, r, Y_M[c]);
