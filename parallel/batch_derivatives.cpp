@@ -117,16 +117,29 @@ simd::BatchModel<S> batch_model(const Chain<S>& model) {
     return simd::BatchModel<S>(model.template cast<double>());
 }
 
-// One thread's scratch: the SIMD workspace, SoA tiles of kTileStates lanes
+// States per tile: kTileStates (64), fewer for models whose nv² matrices would
+// make a thread's tiles large (about 8 MB of doubles for the three at most;
+// at least 16 states, a multiple of every lane width).
+std::size_t tile_states(int nv) {
+  const auto per_state = 3 * static_cast<std::size_t>(nv) * static_cast<std::size_t>(nv);
+  const std::size_t fit = (std::size_t{1} << 20) / std::max<std::size_t>(per_state, 1);
+  return std::clamp<std::size_t>(fit / 16 * 16, 16, kTileStates);
+}
+
+// One thread's scratch: the SIMD workspace, SoA tiles of `tile` lanes
 // (one per field, `rows` each) and the reference's workspace for redone lanes.
 template <typename S>
 struct SimdScratch {
   SimdScratch(const Chain<S>& model, const simd::BatchModel<S>& bm, int staged_rows,
               const std::vector<int>& rows)
-      : ws(bm, staged_rows), reference_ws(model), reference_out(model) {
-    for (int r : rows) fields.emplace_back(r, static_cast<std::ptrdiff_t>(kTileStates));
+      : ws(bm, staged_rows),
+        tile(tile_states(model.nv())),
+        reference_ws(model),
+        reference_out(model) {
+    for (int r : rows) fields.emplace_back(r, static_cast<std::ptrdiff_t>(tile));
   }
   simd::BatchWorkspace<S> ws;
+  std::size_t tile;
   std::vector<simd::SoaBatch<S>> fields;
   DerivativesWorkspace<S> reference_ws;
   FdDerivatives<S> reference_out;
@@ -137,37 +150,34 @@ struct SimdScratch {
   }
 };
 
-// Runs tile(scratch, first, count, report) over tiles of kTileStates states,
+// Runs tile(scratch, first, count, report) over tiles of tile_states(nv) states,
 // each thread with its own scratch and report; the reports merged in order.
 template <typename S, typename Tile>
-BatchReport for_each_tile(int batch, const ParallelOptions& options,
+BatchReport for_each_tile(int nv, int batch, const ParallelOptions& options,
                           const std::function<SimdScratch<S>()>& make, Tile tile) {
   const auto B = static_cast<std::size_t>(batch);
   std::vector<SimdScratch<S>> scratch;
   scratch.reserve(static_cast<std::size_t>(options.threads));
   for (int t = 0; t < options.threads; ++t) scratch.push_back(make());
   std::vector<BatchReport> reports(static_cast<std::size_t>(options.threads), BatchReport(B));
-  for_each_block((B + kTileStates - 1) / kTileStates, options, [&](std::size_t block, int thread) {
-    const std::size_t first = block * kTileStates;
+  const std::size_t T = tile_states(nv);
+  for_each_block((B + T - 1) / T, options, [&](std::size_t block, int thread) {
+    const std::size_t first = block * T;
     const auto t = static_cast<std::size_t>(thread);
-    tile(scratch[t], first, std::min(kTileStates, B - first), reports[t]);
+    tile(scratch[t], first, std::min(T, B - first), reports[t]);
   });
   BatchReport report(B);
   for (BatchReport& r : reports) report.merge(std::move(r));
   return report;
 }
 
-bool has_universal_joint(const JointType* types, int n) {
-  for (int i = 0; i < n; ++i)
-    if (types[i] == JointType::kUniversal) return true;
-  return false;
-}
-
+// Whether the SIMD kernels handle every joint (simd::rnea_derivatives_supported:
+// all but the universal joint).
 template <typename S>
 bool kernels_handle(const Chain<S>& model) {
-  std::vector<JointType> types;
-  for (const Link<S>& l : model.links()) types.push_back(l.joint.type);
-  return !has_universal_joint(types.data(), static_cast<int>(types.size()));
+  for (const Link<S>& l : model.links())
+    if (l.joint.type == JointType::kUniversal) return false;
+  return true;
 }
 
 }  // namespace
@@ -193,7 +203,7 @@ BatchReport batch_fd_derivatives(const Chain<S>& model, int batch, const S* q, c
                           {nq, nv, nv, nv, nv2, nv2, nv2, 2});
   };
   return for_each_tile<S>(
-      batch, options, make,
+      nv, batch, options, make,
       [&](SimdScratch<S>& t, std::size_t first, std::size_t count, BatchReport& report) {
         const auto n = static_cast<std::ptrdiff_t>(count);
         const auto f = static_cast<std::ptrdiff_t>(first);
@@ -267,7 +277,7 @@ BatchReport batch_id_derivatives(const Chain<S>& model, int batch, const S* q, c
                           {nq, nv, nv, nv, nv2, nv2, nv2});
   };
   return for_each_tile<S>(
-      batch, options, make,
+      nv, batch, options, make,
       [&](SimdScratch<S>& t, std::size_t first, std::size_t count, BatchReport& report) {
         const auto n = static_cast<std::ptrdiff_t>(count);
         const auto f = static_cast<std::ptrdiff_t>(first);

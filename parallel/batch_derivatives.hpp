@@ -1,5 +1,5 @@
 // Dynamics derivatives of B independent states on batch-first row-major
-// arrays, spread over threads in tiles of 64 states (parallel/batch_tiles.hpp)
+// arrays, spread over threads in tiles of up to 64 states (fewer for large nv)
 // with one SIMD workspace per thread. These back the Python
 // Model.fd_derivatives / Model.id_derivatives, `soadyn fd --derivatives` and
 // `soadyn bench derivatives`. Each tile runs the batched SIMD kernels of

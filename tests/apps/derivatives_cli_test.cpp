@@ -1,7 +1,8 @@
 // `soadyn fd --derivatives` and `soadyn bench derivatives` (docs/derivatives.md,
 // "The command line"), run as a child process on models/panda.urdf: the
-// columns and their order, the numbers against the library's analytical
-// derivatives (printed with %.17g, so equal), f32 within float's accuracy,
+// columns and their order, the numbers against the core reference's analytical
+// derivatives (printed with %.17g; the CLI runs the SIMD kernels, within 1e-12
+// of the reference on the Panda, tests/simd/fd_deriv_test.cpp), f32 within float's accuracy,
 // failed rows named with exit 3 and nothing written, usage errors; the bench's
 // JSON keys and positive rates.
 #include <algorithm>
@@ -77,11 +78,14 @@ TEST_F(FdDerivativesCli, WritesTheThreeMatricesRowMajorAfterQdd) {
     forward_dynamics_derivatives(panda, ws, states[s].q, states[s].v, states[s].u, d);
     const std::vector<double>& row = t.rows[s];
     ASSERT_EQ(row.size(), 7u + 3u * 49u);
-    for (int j = 0; j < 7; ++j) EXPECT_EQ(row[size_t(j)], d.qdd[j]);
+    for (int j = 0; j < 7; ++j)
+      EXPECT_NEAR(row[size_t(j)], d.qdd[j], 1e-12 * d.qdd.lpNorm<Eigen::Infinity>());
     int col = 7;
     for (const MatX<double>* m : {&d.dqdd_dq, &d.dqdd_dv, &d.dqdd_dtau})
       for (int i = 0; i < 7; ++i)
-        for (int j = 0; j < 7; ++j) EXPECT_EQ(row[size_t(col++)], (*m)(i, j)) << i << "," << j;
+        for (int j = 0; j < 7; ++j)
+          EXPECT_NEAR(row[size_t(col++)], (*m)(i, j), 1e-12 * m->lpNorm<Eigen::Infinity>())
+              << i << "," << j;
   }
 }
 

@@ -5,6 +5,7 @@
 // failed states NaN-filled and every one of them reported.
 #include "parallel/batch_derivatives.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -100,6 +101,40 @@ TEST(BatchDerivatives, EachStateMatchesTheCoreReferenceInRowMajorLayout) {
       EXPECT_TRUE(close(block(id.m2, s, b.nv), d.dtau_dv));
       EXPECT_TRUE(close(block(id.m3, s, b.nv), d.dtau_dqdd));
     }
+  }
+}
+
+// Float: batch_id_derivatives<float> within float's rounding of the double
+// reference (tests/simd/rnea_deriv_test.cpp measures ≤ 2.1e-6 on the arms;
+// 1e-4 of each matrix's largest entry leaves room for the 49-entry rows).
+TEST(BatchDerivatives, FloatInverseDynamicsDerivativesMatchDouble) {
+  const Chain<double> model = bundled_arms()[0];
+  const Chain<float> model_f = model.cast<float>();
+  const Batch b(model, 19);
+  const std::vector<float> q(b.q.begin(), b.q.end()), v(b.v.begin(), b.v.end()),
+      u(b.u.begin(), b.u.end());
+  const auto n = static_cast<size_t>(b.B * b.nv);
+  std::vector<float> tau(n), m1(n * size_t(b.nv)), m2(m1), m3(m1);
+  ASSERT_TRUE(batch_id_derivatives<float>(model_f, b.B, q.data(), v.data(), u.data(),
+                                          {tau.data(), m1.data(), m2.data(), m3.data()}, threads(2))
+                  .ok());
+  Outputs id(b.B, b.nv);
+  batch_id_derivatives(model, b.B, b.q.data(), b.v.data(), b.u.data(), id.id(), threads(1));
+  auto near = [](const std::vector<float>& x, const std::vector<double>& ref, size_t first,
+                 size_t count) {
+    double scale = 0, err = 0;
+    for (size_t k = first; k < first + count; ++k) {
+      scale = std::max(scale, std::abs(ref[k]));
+      err = std::max(err, std::abs(double(x[k]) - ref[k]));
+    }
+    return err <= 1e-4 * std::max(scale, 1.0);
+  };
+  const auto nv = size_t(b.nv);
+  for (size_t s = 0; s < size_t(b.B); ++s) {
+    EXPECT_TRUE(near(tau, id.vec, s * nv, nv)) << s;
+    EXPECT_TRUE(near(m1, id.m1, s * nv * nv, nv * nv)) << s;
+    EXPECT_TRUE(near(m2, id.m2, s * nv * nv, nv * nv)) << s;
+    EXPECT_TRUE(near(m3, id.m3, s * nv * nv, nv * nv)) << s;
   }
 }
 
