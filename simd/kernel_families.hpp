@@ -7,11 +7,11 @@
 namespace soadyn::simd {
 
 enum class KernelFamily {
-  kAba,   // kernel aba: β̇ by the AB algorithm (kernels/aba_kernel.hpp)
-  kRnea,  // kernel rnea: T by Newton–Euler (kernels/rnea_kernel.hpp)
-  kCrba,  // kernel crba: the mass matrix by composite rigid bodies (kernels/crba_kernel.hpp)
+  kAba,        // kernel aba: β̇ by the AB algorithm (kernels/aba_kernel.hpp)
+  kRnea,       // kernel rnea: T by Newton–Euler (kernels/rnea_kernel.hpp)
+  kCrba,       // kernel crba: the mass matrix by composite rigid bodies (kernels/crba_kernel.hpp)
   kRneaDeriv,  // kernel rnea_deriv: T, ∂T/∂θ, ∂T/∂β, 𝔐 (kernels/rnea_deriv_kernel.hpp)
-  kFdDeriv,    // kernel fd_deriv: ∂β̇/∂θ, ∂β̇/∂β, 𝔐⁻¹ by per-lane Cholesky (kernels/fd_deriv_kernel.hpp)
+  kFdDeriv,    // kernel fd_deriv: ∂β̇/∂x, 𝔐⁻¹ by Cholesky (kernels/fd_deriv_kernel.hpp)
 };
 
 }  // namespace soadyn::simd

@@ -14,9 +14,10 @@
 // rows and columns of joint b against every joint a inboard of it.
 //
 // The universal joint (whose H*(k) varies with θ) is not handled: the public
-// call refuses such models (simd/batch_derivatives.hpp). Per fast revolute
-// link ≈ 1 100 operations in the O(n) sweeps (B(k)'s transform dominates) and
-// ≈ 170 per pair of joints.
+// call refuses such models (simd/batch_derivatives.hpp). Cost: O(n) 6 × 6
+// work per link (B(k)'s transport, twelve force transforms, is the largest
+// part) and four force transforms per pair of joints; measured 10.0 k
+// instructions per Panda state in double on AVX2 (docs/derivatives.md).
 //
 // Arguments: in θ (nq rows), β (nv), β̇ (nv); out T (nv rows), ∂T/∂θ and
 // ∂T/∂β (nv² rows each, row r · nv + c holds ∂T(r)/∂x(c)), and 𝔐 (nv² rows);
