@@ -7,10 +7,12 @@
 namespace soadyn::simd {
 
 enum class KernelFamily {
-  kAba,     // kernel aba: β̇ by the AB algorithm (kernels/aba_kernel.hpp)
-  kRnea,    // kernel rnea: T by Newton–Euler (kernels/rnea_kernel.hpp)
-  kCrba,    // kernel crba: the mass matrix by composite rigid bodies (kernels/crba_kernel.hpp)
-  kFrames,  // kernel frames: world poses and velocities of frames (kernels/frames_kernel.hpp)
+  kAba,        // kernel aba: β̇ by the AB algorithm (kernels/aba_kernel.hpp)
+  kRnea,       // kernel rnea: T by Newton–Euler (kernels/rnea_kernel.hpp)
+  kCrba,       // kernel crba: the mass matrix by composite rigid bodies (kernels/crba_kernel.hpp)
+  kFrames,     // kernel frames: world poses and velocities of frames (kernels/frames_kernel.hpp)
+  kRneaDeriv,  // kernel rnea_deriv: T, ∂T/∂θ, ∂T/∂β, 𝔐 (kernels/rnea_deriv_kernel.hpp)
+  kFdDeriv,    // kernel fd_deriv: ∂β̇/∂x, 𝔐⁻¹ by Cholesky (kernels/fd_deriv_kernel.hpp)
 };
 
 }  // namespace soadyn::simd

@@ -1,9 +1,11 @@
 // The batched derivatives (parallel/batch_derivatives.hpp): state by state the
-// core reference, in the documented row-major layout, bitwise the same for
+// core reference to rounding (the SIMD kernels; tests/simd/rnea_deriv_test.cpp
+// and fd_deriv_test.cpp bound them), in the documented row-major layout, bitwise the same for
 // every thread count; bad input refused before any work naming the state;
 // failed states NaN-filled and every one of them reported.
 #include "parallel/batch_derivatives.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -59,11 +61,18 @@ MatX<double> block(const std::vector<double>& x, int s, int nv) {
       x.data() + static_cast<std::ptrdiff_t>(s) * nv * nv, nv, nv);
 }
 
+// Within 1e-12 of the reference, relative to its norm (the arms here: the
+// kernels' measured worst is 2e-14, tests/simd/fd_deriv_test.cpp).
+template <typename A, typename B>
+bool close(const A& x, const B& ref) {
+  return (x - ref).norm() <= 1e-12 * std::max(1.0, static_cast<double>(ref.norm()));
+}
+
 ParallelOptions threads(int n) {
   return ParallelOptions{n, default_backend()};
 }
 
-TEST(BatchDerivatives, EachStateIsTheCoreReferenceInRowMajorLayout) {
+TEST(BatchDerivatives, EachStateMatchesTheCoreReferenceInRowMajorLayout) {
   for (const Chain<double>& model :
        {bundled_arms()[0], load_model(model_path("humanoid_arm.json"))}) {
     SCOPED_TRACE(model.name());
@@ -81,17 +90,51 @@ TEST(BatchDerivatives, EachStateIsTheCoreReferenceInRowMajorLayout) {
     for (int s = 0; s < b.B; ++s) {
       forward_dynamics_derivatives(model, ws, b.state(b.q, s, b.nq), b.state(b.v, s, b.nv),
                                    b.state(b.u, s, b.nv), f);
-      EXPECT_EQ(b.state(fd.vec, s, b.nv), f.qdd);
-      EXPECT_EQ(block(fd.m1, s, b.nv), f.dqdd_dq);
-      EXPECT_EQ(block(fd.m2, s, b.nv), f.dqdd_dv);
-      EXPECT_EQ(block(fd.m3, s, b.nv), f.dqdd_dtau);
+      EXPECT_TRUE(close(b.state(fd.vec, s, b.nv), f.qdd));
+      EXPECT_TRUE(close(block(fd.m1, s, b.nv), f.dqdd_dq));
+      EXPECT_TRUE(close(block(fd.m2, s, b.nv), f.dqdd_dv));
+      EXPECT_TRUE(close(block(fd.m3, s, b.nv), f.dqdd_dtau));
       inverse_dynamics_derivatives(model, ws, b.state(b.q, s, b.nq), b.state(b.v, s, b.nv),
                                    b.state(b.u, s, b.nv), d);
-      EXPECT_EQ(b.state(id.vec, s, b.nv), d.tau);
-      EXPECT_EQ(block(id.m1, s, b.nv), d.dtau_dq);
-      EXPECT_EQ(block(id.m2, s, b.nv), d.dtau_dv);
-      EXPECT_EQ(block(id.m3, s, b.nv), d.dtau_dqdd);
+      EXPECT_TRUE(close(b.state(id.vec, s, b.nv), d.tau));
+      EXPECT_TRUE(close(block(id.m1, s, b.nv), d.dtau_dq));
+      EXPECT_TRUE(close(block(id.m2, s, b.nv), d.dtau_dv));
+      EXPECT_TRUE(close(block(id.m3, s, b.nv), d.dtau_dqdd));
     }
+  }
+}
+
+// Float: batch_id_derivatives<float> within float's rounding of the double
+// reference (tests/simd/rnea_deriv_test.cpp measures ≤ 2.1e-6 on the arms;
+// 1e-4 of each matrix's largest entry leaves room for the 49-entry rows).
+TEST(BatchDerivatives, FloatInverseDynamicsDerivativesMatchDouble) {
+  const Chain<double> model = bundled_arms()[0];
+  const Chain<float> model_f = model.cast<float>();
+  const Batch b(model, 19);
+  const std::vector<float> q(b.q.begin(), b.q.end()), v(b.v.begin(), b.v.end()),
+      u(b.u.begin(), b.u.end());
+  const auto n = static_cast<size_t>(b.B * b.nv);
+  std::vector<float> tau(n), m1(n * size_t(b.nv)), m2(m1), m3(m1);
+  ASSERT_TRUE(batch_id_derivatives<float>(model_f, b.B, q.data(), v.data(), u.data(),
+                                          {tau.data(), m1.data(), m2.data(), m3.data()}, threads(2))
+                  .ok());
+  Outputs id(b.B, b.nv);
+  batch_id_derivatives(model, b.B, b.q.data(), b.v.data(), b.u.data(), id.id(), threads(1));
+  auto near = [](const std::vector<float>& x, const std::vector<double>& ref, size_t first,
+                 size_t count) {
+    double scale = 0, err = 0;
+    for (size_t k = first; k < first + count; ++k) {
+      scale = std::max(scale, std::abs(ref[k]));
+      err = std::max(err, std::abs(double(x[k]) - ref[k]));
+    }
+    return err <= 1e-4 * std::max(scale, 1.0);
+  };
+  const auto nv = size_t(b.nv);
+  for (size_t s = 0; s < size_t(b.B); ++s) {
+    EXPECT_TRUE(near(tau, id.vec, s * nv, nv)) << s;
+    EXPECT_TRUE(near(m1, id.m1, s * nv * nv, nv * nv)) << s;
+    EXPECT_TRUE(near(m2, id.m2, s * nv * nv, nv * nv)) << s;
+    EXPECT_TRUE(near(m3, id.m3, s * nv * nv, nv * nv)) << s;
   }
 }
 
