@@ -12,29 +12,6 @@ namespace {
 // The kernel's per-link and per-DOF record slots (kernels/rnea_deriv_kernel.hpp).
 constexpr int kLinkSlots = 6 + 6 + 21 + 36;
 constexpr int kColumnSlots = 18;
-constexpr std::size_t kLaneBytes = 64;  // a staged row (one lane value) holds at most 64 bytes
-
-template <typename T>
-void check_rows(const SoaSpan<T>& x, std::ptrdiff_t rows, std::ptrdiff_t batch, const char* what) {
-  const std::string name(what);
-  if (x.rows != rows || x.batch != batch)
-    throw InputError(name + " is " + std::to_string(x.rows) + " rows × " + std::to_string(x.batch) +
-                     " states, expected " + std::to_string(rows) + " × " + std::to_string(batch));
-  if (x.stride < x.batch || (x.data == nullptr && rows > 0 && batch > 0))
-    throw InputError(name + ": stride " + std::to_string(x.stride) + " is smaller than the batch " +
-                     std::to_string(x.batch) + " or the data pointer is null");
-}
-
-template <typename S>
-void check_workspace(const BatchModel<S>& model, const BatchWorkspace<S>& ws, int staged_rows,
-                     const char* call) {
-  const std::size_t need =
-      model.record_bytes() + kLaneBytes * static_cast<std::size_t>(staged_rows);
-  if (ws.bytes() < need)
-    throw InputError("BatchWorkspace holds " + std::to_string(ws.bytes()) + " bytes, " + call +
-                     " needs " + std::to_string(need) + " (make it with " + call +
-                     "'s staged rows)");
-}
 
 // The ∇ID kernel over checked arguments; T (tau_data) and 𝔐 may be null.
 template <typename S>
@@ -85,16 +62,16 @@ void batch_rnea_derivatives(const BatchModel<S>& model, BatchWorkspace<S>& ws, S
         "inverse_dynamics_derivatives");
   const std::ptrdiff_t B = q.batch;
   const int nq = model.nq(), nv = model.nv();
-  check_rows(q, nq, B, "q");
-  check_rows(v, nv, B, "v");
-  check_rows(qdd, nv, B, "qdd");
-  check_rows(tau, nv, B, "tau");
-  check_rows(dtau_dq, nv * nv, B, "dtau_dq");
-  check_rows(dtau_dv, nv * nv, B, "dtau_dv");
+  check_view(q, nq, B, "q");
+  check_view(v, nv, B, "v");
+  check_view(qdd, nv, B, "qdd");
+  check_view(tau, nv, B, "tau");
+  check_view(dtau_dq, nv * nv, B, "dtau_dq");
+  check_view(dtau_dv, nv * nv, B, "dtau_dv");
   const bool with_mass = mass.data != nullptr;
-  if (with_mass) check_rows(mass, nv * nv, B, "mass");
+  if (with_mass) check_view(mass, nv * nv, B, "mass");
   if (B == 0) return;
-  check_workspace(model, ws, rnea_derivatives_staged_rows(model), "batch_rnea_derivatives");
+  ws.require(model, rnea_derivatives_staged_rows(model), "batch_rnea_derivatives");
   run_rnea_derivatives<S>(model, ws, q, v, qdd, tau.data, tau.stride, dtau_dq, dtau_dv,
                           with_mass ? mass : SoaOut<S>{}, isa);
 }
@@ -117,16 +94,16 @@ void batch_fd_derivatives(const BatchModel<S>& model, BatchWorkspace<S>& ws, Soa
         "forward_dynamics_derivatives");
   const std::ptrdiff_t B = q.batch;
   const int nq = model.nq(), nv = model.nv();
-  check_rows(q, nq, B, "q");
-  check_rows(v, nv, B, "v");
-  check_rows(tau, nv, B, "tau");
-  check_rows(out.qdd, nv, B, "qdd");
-  check_rows(out.dqdd_dq, nv * nv, B, "dqdd_dq");
-  check_rows(out.dqdd_dv, nv * nv, B, "dqdd_dv");
-  check_rows(out.dqdd_dtau, nv * nv, B, "dqdd_dtau");
-  check_rows(out.check, 2, B, "check");
+  check_view(q, nq, B, "q");
+  check_view(v, nv, B, "v");
+  check_view(tau, nv, B, "tau");
+  check_view(out.qdd, nv, B, "qdd");
+  check_view(out.dqdd_dq, nv * nv, B, "dqdd_dq");
+  check_view(out.dqdd_dv, nv * nv, B, "dqdd_dv");
+  check_view(out.dqdd_dtau, nv * nv, B, "dqdd_dtau");
+  check_view(out.check, 2, B, "check");
   if (B == 0) return;
-  check_workspace(model, ws, fd_derivatives_staged_rows(model), "batch_fd_derivatives");
+  ws.require(model, fd_derivatives_staged_rows(model), "batch_fd_derivatives");
   // β̇ by the AB kernel, with its accuracy margin in check row 0
   const SoaOut<S> margin{out.check.data, 1, B, out.check.stride};
   batch_aba(model, ws, q, v, tau, out.qdd, margin, isa);

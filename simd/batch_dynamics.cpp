@@ -11,28 +11,12 @@ namespace soadyn::simd {
 
 namespace {
 
-template <typename T>
-void check_view(const SoaSpan<T>& x, std::ptrdiff_t rows, std::ptrdiff_t batch, const char* what) {
-  const std::string name(what);
-  if (x.rows != rows)
-    throw InputError(name + " has " + std::to_string(x.rows) + " rows, expected " +
-                     std::to_string(rows));
-  if (x.batch != batch)
-    throw InputError(name + " holds " + std::to_string(x.batch) + " states, expected " +
-                     std::to_string(batch));
-  if (x.stride < x.batch || (x.data == nullptr && rows > 0 && batch > 0))
-    throw InputError(name + ": stride " + std::to_string(x.stride) + " is smaller than the batch " +
-                     std::to_string(x.batch) + " or the data pointer is null");
-}
-
 // The default staged rows of a partial block: ABA's q, v, τ, β̇ and check,
 // RNEA's q, v, β̇, T.
 template <typename S>
 int default_staged_rows(const BatchModel<S>& model) {
   return model.nq() + 3 * model.nv() + 1;
 }
-
-constexpr std::size_t kRowBytes = 64;  // one staged row holds at most 64 bytes of lanes
 
 template <typename S>
 KernelArg<const S> arg(const S* data, std::ptrdiff_t stride, int rows) {
@@ -55,10 +39,7 @@ KernelCall<S> make_call(const BatchModel<S>& model, BatchWorkspace<S>& ws,
     call.out[call.n_out++] = a;
     rows += a.rows;
   }
-  const std::size_t need = model.record_bytes() + kRowBytes * static_cast<std::size_t>(rows);
-  if (ws.bytes() < need)
-    throw InputError("BatchWorkspace was made for another model (" + std::to_string(ws.bytes()) +
-                     " bytes, this call needs " + std::to_string(need) + ")");
+  ws.require(model, rows, "this call");
   call.count = count;
   call.scratch = ws.scratch();
   call.scratch_bytes = ws.bytes();
@@ -118,9 +99,20 @@ void BatchWorkspace<S>::AlignedDelete::operator()(std::byte* p) const {
 template <typename S>
 BatchWorkspace<S>::BatchWorkspace(const BatchModel<S>& model, int staged_rows)
     : bytes_(model.record_bytes() +
-             kRowBytes * static_cast<std::size_t>(staged_rows >= 0 ? staged_rows
-                                                                   : default_staged_rows(model))),
+             kStagedRowBytes * static_cast<std::size_t>(
+                                   staged_rows >= 0 ? staged_rows : default_staged_rows(model))),
       data_(static_cast<std::byte*>(::operator new[](bytes_, std::align_val_t{64}))) {}
+
+template <typename S>
+void BatchWorkspace<S>::require(const BatchModel<S>& model, int staged_rows,
+                                const char* call) const {
+  const std::size_t need =
+      model.record_bytes() + kStagedRowBytes * static_cast<std::size_t>(staged_rows);
+  if (bytes_ < need)
+    throw InputError("BatchWorkspace holds " + std::to_string(bytes_) + " bytes, " + call +
+                     " needs " + std::to_string(need) +
+                     " (made for another model, or with too few staged rows)");
+}
 
 template <typename S>
 void batch_aba(const BatchModel<S>& model, BatchWorkspace<S>& ws, SoaIn<S> q, SoaIn<S> v,

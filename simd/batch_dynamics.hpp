@@ -46,6 +46,10 @@ class BatchWorkspace {
   explicit BatchWorkspace(const BatchModel<S>& model, int staged_rows = -1);
   std::size_t bytes() const { return bytes_; }
   void* scratch() { return data_.get(); }
+  // InputError naming `call` unless this workspace holds `model`'s records
+  // and `staged_rows` staged rows (one staged row: at most 64 bytes of lanes).
+  void require(const BatchModel<S>& model, int staged_rows, const char* call) const;
+  static constexpr std::size_t kStagedRowBytes = 64;
 
  private:
   struct AlignedDelete {

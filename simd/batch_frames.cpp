@@ -17,18 +17,6 @@ void store(const Mat3<double>& R, S (&out)[9]) {
     for (int c = 0; c < 3; ++c) out[3 * r + c] = static_cast<S>(R(r, c));
 }
 
-template <typename T>
-void check_rows(const SoaSpan<T>& x, std::ptrdiff_t rows, std::ptrdiff_t batch, const char* what) {
-  if (x.rows != rows || x.batch != batch || x.stride < x.batch ||
-      (x.data == nullptr && rows > 0 && batch > 0))
-    throw InputError(std::string("batch_frames: ") + what + " is " + std::to_string(x.rows) +
-                     " rows × " + std::to_string(x.batch) + " states (stride " +
-                     std::to_string(x.stride) + "), expected " + std::to_string(rows) + " × " +
-                     std::to_string(batch) + " with a stride ≥ the batch");
-}
-
-constexpr std::size_t kRowBytes = 64;  // one staged row: at most 64 bytes of lanes
-
 }  // namespace
 
 template <typename S>
@@ -73,18 +61,13 @@ void batch_frames(const BatchModel<S>& model, const BatchFrames<S>& frames, Batc
                   SoaIn<S> q, SoaIn<S> v, SoaOut<S> poses, SoaOut<S> velocities, Isa isa) {
   const std::ptrdiff_t B = q.batch;
   const int F = frames.size();
-  check_rows(q, model.nq(), B, "q");
-  check_rows(v, model.nv(), B, "v");
-  check_rows(poses, 7 * F, B, "poses");
+  check_view(q, model.nq(), B, "q");
+  check_view(v, model.nv(), B, "v");
+  check_view(poses, 7 * F, B, "poses");
   const bool with_velocities = velocities.data != nullptr;
-  if (with_velocities) check_rows(velocities, 6 * F, B, "velocities");
+  if (with_velocities) check_view(velocities, 6 * F, B, "velocities");
   if (B == 0 || F == 0) return;
-  const std::size_t need =
-      model.record_bytes() + kRowBytes * static_cast<std::size_t>(frames.staged_rows());
-  if (ws.bytes() < need)
-    throw InputError("batch_frames: the BatchWorkspace holds " + std::to_string(ws.bytes()) +
-                     " bytes, this call needs " + std::to_string(need) +
-                     " (make it with frames.staged_rows())");
+  ws.require(model, frames.staged_rows(), "batch_frames (frames.staged_rows())");
   KernelCall<S> call{};
   call.in[0] = {q.data, q.stride, model.nq()};
   call.in[1] = {v.data, v.stride, model.nv()};

@@ -2,10 +2,25 @@
 
 #include <cassert>
 #include <new>
+#include <string>
 
 #include "core/error.hpp"
 
 namespace soadyn::simd {
+
+template <typename T>
+void check_view(const SoaSpan<T>& x, std::ptrdiff_t rows, std::ptrdiff_t batch, const char* what) {
+  const std::string name(what);
+  if (x.rows != rows)
+    throw InputError(name + " has " + std::to_string(x.rows) + " rows, expected " +
+                     std::to_string(rows));
+  if (x.batch != batch)
+    throw InputError(name + " holds " + std::to_string(x.batch) + " states, expected " +
+                     std::to_string(batch));
+  if (x.stride < x.batch || (x.data == nullptr && rows > 0 && batch > 0))
+    throw InputError(name + ": stride " + std::to_string(x.stride) + " is smaller than the batch " +
+                     std::to_string(x.batch) + " or the data pointer is null");
+}
 
 template <typename R, typename S>
 void pack(const R* row_major, SoaView<S> out) {
@@ -58,13 +73,15 @@ void SoaBatch<S>::replicate_padding() {
   replicate_last_lane(view(), stride_ - batch_);
 }
 
-#define SOADYN_INSTANTIATE(S)                                    \
-  template void pack(const float*, SoaView<S>);                  \
-  template void pack(const double*, SoaView<S>);                 \
-  template void unpack(SoaConstView<S>, float*);                 \
-  template void unpack(SoaConstView<S>, double*);                \
-  template void replicate_last_lane(SoaView<S>, std::ptrdiff_t); \
-  template class SoaBatch<S>;
+#define SOADYN_INSTANTIATE(S)                                                               \
+  template void pack(const float*, SoaView<S>);                                             \
+  template void pack(const double*, SoaView<S>);                                            \
+  template void unpack(SoaConstView<S>, float*);                                            \
+  template void unpack(SoaConstView<S>, double*);                                           \
+  template void replicate_last_lane(SoaView<S>, std::ptrdiff_t);                            \
+  template class SoaBatch<S>;                                                               \
+  template void check_view(const SoaSpan<S>&, std::ptrdiff_t, std::ptrdiff_t, const char*); \
+  template void check_view(const SoaSpan<const S>&, std::ptrdiff_t, std::ptrdiff_t, const char*);
 SOADYN_INSTANTIATE(float)
 SOADYN_INSTANTIATE(double)
 #undef SOADYN_INSTANTIATE

@@ -54,6 +54,11 @@ using SoaView = SoaSpan<S>;
 template <typename S>
 using SoaConstView = SoaSpan<const S>;
 
+// InputError naming `what` unless `x` has `rows` rows of `batch` states, a
+// stride of at least its batch, and data unless it is empty.
+template <typename T>
+void check_view(const SoaSpan<T>& x, std::ptrdiff_t rows, std::ptrdiff_t batch, const char* what);
+
 // Copies batch-first row-major (B, rows) values into `out` (out.batch = B),
 // converting them to S (R is float or double). Writes only lanes [0, B).
 template <typename R, typename S>
