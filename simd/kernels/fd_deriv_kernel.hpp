@@ -21,15 +21,22 @@
 namespace soadyn::simd::SOADYN_SIMD_NS {
 
 // Lane values of the factor (nv², row-major: L(i, k) below the diagonal,
-// 1 / L(j, j) on it) and one column.
+// 1 / L(j, j) on it) and one column, in the scratch for nv > kFdDerivFixedNv.
 inline int fd_deriv_slots(int nv) {
   return nv * nv + nv;
 }
 
+// Up to this many DOFs the block is compiled for its nv (loops unrolled, the
+// factor and the column in registers and on the stack); larger nv take the
+// run-time loops over the scratch.
+inline constexpr int kFdDerivFixedNv = 8;
+
 // Solves L Lᵀ x = b in place (forward, then backward substitution), 2 nv²
 // operations; b(r) = 0 for r < first (𝔐⁻¹'s unit columns) skips their share.
-template <typename T>
-SOADYN_SIMD_INLINE void cholesky_solve(const T* L, int nv, int first, T* x) {
+// NV > 0: nv == NV at compile time.
+template <int NV, typename T>
+SOADYN_SIMD_INLINE void cholesky_solve(const T* L, int nv_run, int first, T* x) {
+  const int nv = NV > 0 ? NV : nv_run;
   for (int r = first; r < nv; ++r) {
     T s = x[r];
     for (int k = first; k < r; ++k) s = s - L[r * nv + k] * x[k];
@@ -42,10 +49,11 @@ SOADYN_SIMD_INLINE void cholesky_solve(const T* L, int nv, int first, T* x) {
   }
 }
 
-// One block of W states; always returns −1.
-template <typename T>
-int fd_deriv_block(int nv, T* L, const BlockArgs<ScalarOf<T>>& io) {
-  T* x = L + nv * nv;
+// One block of W states, the factor in L (nv² lane values) and the column in
+// x (nv); NV > 0: nv == NV at compile time. Always returns −1.
+template <int NV, typename T>
+SOADYN_SIMD_INLINE int fd_deriv_block(int nv_run, T* L, T* x, const BlockArgs<ScalarOf<T>>& io) {
+  const int nv = NV > 0 ? NV : nv_run;
   // 𝔐 = L Lᵀ (column by column; the pivot ratio of each column)
   T pivot = T(1);
   for (int j = 0; j < nv; ++j) {
@@ -60,17 +68,51 @@ int fd_deriv_block(int nv, T* L, const BlockArgs<ScalarOf<T>>& io) {
       }
     }
   }
-  // column c of −𝔐⁻¹ ∂T/∂θ, −𝔐⁻¹ ∂T/∂β and 𝔐⁻¹ e_c
-  for (int c = 0; c < nv; ++c) {
-    for (int which = 0; which < 3; ++which) {
-      for (int r = 0; r < nv; ++r)
-        x[r] = which == 2 ? T(r == c ? 1 : 0) : T(0) - load_row<T>(io.in[1 + which], r * nv + c);
-      cholesky_solve(L, nv, which == 2 ? c : 0, x);
+  // columns of −𝔐⁻¹ ∂T/∂θ and −𝔐⁻¹ ∂T/∂β
+  for (int which = 0; which < 2; ++which) {
+    for (int c = 0; c < nv; ++c) {
+      for (int r = 0; r < nv; ++r) x[r] = T(0) - load_row<T>(io.in[1 + which], r * nv + c);
+      cholesky_solve<NV>(L, nv, 0, x);
       for (int r = 0; r < nv; ++r) store_row<T>(io.out[which], r * nv + c, x[r]);
     }
   }
+  // column c of 𝔐⁻¹: L Lᵀ x = e_c
+  for (int c = 0; c < nv; ++c) {
+    for (int r = 0; r < nv; ++r) x[r] = T(r == c ? 1 : 0);
+    cholesky_solve<NV>(L, nv, c, x);
+    for (int r = 0; r < nv; ++r) store_row<T>(io.out[2], r * nv + c, x[r]);
+  }
   store_row<T>(io.out[3], 0, pivot);
   return -1;
+}
+
+// The blocks for a compile-time NV (1 … kFdDerivFixedNv) or, NV = 0, the
+// run-time nv with the factor in `scratch`.
+template <int NV, typename T>
+int fd_deriv_blocks(const KernelModel<ScalarOf<T>>& model, const KernelCall<ScalarOf<T>>& call,
+                    T* scratch) {
+  if constexpr (NV > 0) {
+    return run_blocks<T>(model, call, [](T*, const BlockArgs<ScalarOf<T>>& io) {
+      T L[NV * NV], x[NV];
+      return fd_deriv_block<NV>(NV, L, x, io);
+    });
+  } else {
+    return run_blocks<T>(model, call, [&](T*, const BlockArgs<ScalarOf<T>>& io) {
+      return fd_deriv_block<0>(model.nv, scratch, scratch + model.nv * model.nv, io);
+    });
+  }
+}
+
+// fd_deriv_blocks<model.nv> for nv ≤ NV, else the run-time loops.
+template <typename T, int NV = kFdDerivFixedNv>
+int fd_deriv_dispatch(const KernelModel<ScalarOf<T>>& model, const KernelCall<ScalarOf<T>>& call,
+                      T* scratch) {
+  if constexpr (NV == 0) {
+    return fd_deriv_blocks<0, T>(model, call, scratch);
+  } else {
+    return model.nv == NV ? fd_deriv_blocks<NV, T>(model, call, scratch)
+                          : fd_deriv_dispatch<T, NV - 1>(model, call, scratch);
+  }
 }
 
 // The solves over all lanes of `call`; the factor follows the staged rows.
@@ -80,13 +122,11 @@ int fd_deriv_lanes(const KernelModel<ScalarOf<T>>& model, const KernelCall<Scala
   for (int a = 0; a < call.n_in; ++a) staged_rows += call.in[a].rows;
   for (int a = 0; a < call.n_out; ++a) staged_rows += call.out[a].rows;
   // one staged row of W scalars is one lane value
-  T* factor = static_cast<T*>(call.scratch) + model.record_slots + staged_rows;
+  T* scratch = static_cast<T*>(call.scratch) + model.record_slots + staged_rows;
   assert(sizeof(T) * static_cast<std::size_t>(model.record_slots + staged_rows +
                                               fd_deriv_slots(model.nv)) <=
          call.scratch_bytes);
-  return run_blocks<T>(model, call, [&](T*, const BlockArgs<ScalarOf<T>>& io) {
-    return fd_deriv_block<T>(model.nv, factor, io);
-  });
+  return fd_deriv_dispatch<T>(model, call, scratch);
 }
 
 }  // namespace soadyn::simd::SOADYN_SIMD_NS
