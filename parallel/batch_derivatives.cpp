@@ -101,6 +101,17 @@ StateStatus reference_fd(const Chain<S>& model, DerivativesWorkspace<S>& ws, FdD
   return status;
 }
 
+// flags[k] stays 0 where every row of lane k of x is finite (x − x is 0 for a
+// finite x, NaN for ±∞ and NaN), else becomes NaN or nonzero; branch-free over
+// the lanes so that it vectorises.
+template <typename S>
+void flag_non_finite(const simd::SoaBatch<S>& x, std::ptrdiff_t count, S* flags) {
+  for (std::ptrdiff_t r = 0; r < x.rows(); ++r) {
+    const S* row = x.data() + r * x.stride();
+    for (std::ptrdiff_t k = 0; k < count; ++k) flags[k] += row[k] - row[k];
+  }
+}
+
 template <typename S>
 bool all_finite(const S* x, std::size_t n) {
   for (std::size_t k = 0; k < n; ++k)
@@ -135,7 +146,8 @@ struct SimdScratch {
       : ws(bm, staged_rows),
         tile(tile_states(model.nv())),
         reference_ws(model),
-        reference_out(model) {
+        reference_out(model),
+        lane_flags(tile) {
     for (int r : rows) fields.emplace_back(r, static_cast<std::ptrdiff_t>(tile));
   }
   simd::BatchWorkspace<S> ws;
@@ -143,6 +155,7 @@ struct SimdScratch {
   std::vector<simd::SoaBatch<S>> fields;
   DerivativesWorkspace<S> reference_ws;
   FdDerivatives<S> reference_out;
+  std::vector<S> lane_flags;  // one per lane of a tile (batch_fd_derivatives)
   // The first `count` lanes of field f.
   simd::SoaView<S> view(std::size_t f, std::ptrdiff_t count) {
     simd::SoaBatch<S>& x = fields[f];
@@ -217,17 +230,16 @@ BatchReport batch_fd_derivatives(const Chain<S>& model, int batch, const S* q, c
         simd::unpack<S>(t.view(kDq, n), out.dqdd_dq + f * nv2);
         simd::unpack<S>(t.view(kDv, n), out.dqdd_dv + f * nv2);
         simd::unpack<S>(t.view(kDtau, n), out.dqdd_dtau + f * nv2);
+        // flags[k] == 0: lane k has both margins > 0 and every output finite
         const simd::SoaBatch<S>& check = t.fields[kCheck];
+        S* flags = t.lane_flags.data();
+        for (std::ptrdiff_t k = 0; k < n; ++k)
+          flags[k] = check(0, k) > S(0) && check(1, k) > S(0) ? S(0) : S(1);
+        for (int field : {kQdd, kDq, kDv, kDtau}) flag_non_finite(t.fields[field], n, flags);
         for (std::size_t k = 0; k < count; ++k) {
-          const std::size_t s = first + k;
-          const auto lane = static_cast<std::ptrdiff_t>(k);
-          const bool passed = check(0, lane) > S(0) && check(1, lane) > S(0) &&
-                              all_finite(out.qdd + s * nv, static_cast<std::size_t>(nv)) &&
-                              all_finite(out.dqdd_dq + s * nv2, static_cast<std::size_t>(nv2)) &&
-                              all_finite(out.dqdd_dv + s * nv2, static_cast<std::size_t>(nv2)) &&
-                              all_finite(out.dqdd_dtau + s * nv2, static_cast<std::size_t>(nv2));
-          if (passed) continue;
+          if (flags[k] == S(0)) continue;
           // the checked reference decides (and NaN-fills a failed state)
+          const std::size_t s = first + k;
           report.add(s, reference_fd(model, t.reference_ws, t.reference_out, q, v, tau, out, s));
         }
       });
