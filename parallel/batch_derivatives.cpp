@@ -27,18 +27,40 @@ using ConstMap = Eigen::Map<const VecX<S>>;
 template <typename S>
 using RowMajorMap = Eigen::Map<Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
 
+// Whether all n values are finite, in one branch-free pass (x − x is 0 for a
+// finite x, NaN for ±∞ and NaN) that vectorises.
+template <typename S>
+bool all_finite_branch_free(const S* x, std::size_t n) {
+  bool finite = true;
+  for (std::size_t k = 0; k < n; ++k) finite &= x[k] - x[k] == S(0);
+  return finite;
+}
+
 // Every state's q (finite, unit quaternions), v and the third vector (finite),
-// before any work; the first bad state throws InputError naming it.
+// before any work; the first bad state throws InputError naming it. All-finite
+// arrays (the usual case) are accepted in one pass over each and, for a model
+// with quaternions, a pass over the states' norms; otherwise the states are
+// checked one by one to name the first bad one.
 template <typename S>
 void check_states(const Chain<S>& model, int batch, const S* q, const S* v, const S* u,
                   const char* u_name) {
   if (batch < 0) throw InputError("batch size must not be negative");
   const int nq = model.nq(), nv = model.nv();
+  const auto B = static_cast<std::size_t>(batch);
+  const bool finite = all_finite_branch_free(q, B * static_cast<std::size_t>(nq)) &&
+                      all_finite_branch_free(v, B * static_cast<std::size_t>(nv)) &&
+                      all_finite_branch_free(u, B * static_cast<std::size_t>(nv));
+  const bool quaternions =
+      std::any_of(model.links().begin(), model.links().end(),
+                  [](const Link<S>& l) { return l.joint.traits().has_quaternion(); });
+  if (finite && !quaternions) return;
   for (int s = 0; s < batch; ++s) {
     try {
-      check_vector<S>(ConstMap<S>(q + static_cast<std::ptrdiff_t>(s) * nq, nq), nq, "q");
-      check_vector<S>(ConstMap<S>(v + static_cast<std::ptrdiff_t>(s) * nv, nv), nv, "v");
-      check_vector<S>(ConstMap<S>(u + static_cast<std::ptrdiff_t>(s) * nv, nv), nv, u_name);
+      if (!finite) {
+        check_vector<S>(ConstMap<S>(q + static_cast<std::ptrdiff_t>(s) * nq, nq), nq, "q");
+        check_vector<S>(ConstMap<S>(v + static_cast<std::ptrdiff_t>(s) * nv, nv), nv, "v");
+        check_vector<S>(ConstMap<S>(u + static_cast<std::ptrdiff_t>(s) * nv, nv), nv, u_name);
+      }
       check_unit_quaternions(model, q + static_cast<std::ptrdiff_t>(s) * nq);
     } catch (const InputError& e) {
       throw InputError("state " + std::to_string(s) + ": " + e.what());
