@@ -4,6 +4,11 @@
 // at T = ID(θ, β, β̇(θ, β, T)), by a dense Cholesky factorisation 𝔐 = L Lᵀ
 // per lane (nv³/6 multiply-adds, nv square roots and divisions) and two
 // triangular solves per right-hand side (nv² each; 3 nv right-hand sides).
+// Up to kFdDerivFixedNv DOFs the block is compiled for its nv, chosen at run
+// time; measured 1.01 k instructions per Panda state in double on AVX2
+// (docs/derivatives.md; 4.07 k with the run-time loops). Forming 𝔐⁻¹ first
+// and the two products as dense nv × nv products in lanes costs the same
+// multiply-adds and measured 1.48 k: the solves stay.
 //
 // Arguments: in 𝔐, ∂T/∂θ, ∂T/∂β (nv² rows each, row r · nv + c holds entry
 // (r, c)); out ∂β̇/∂θ, ∂β̇/∂β, 𝔐⁻¹ (nv² rows each, the same layout; they may
@@ -11,9 +16,10 @@
 // is copied into the factor first) and one row receiving per lane the
 // smallest relative pivot min_j L(j, j)² / 𝔐(j, j) (> 0: 𝔐 positive
 // definite to the factorisation; ≤ 0 or NaN: breakdown, the lane's outputs
-// are NaN or meaningless). Allocates nothing: past the link records and the
-// staged rows the scratch holds fd_deriv_slots(nv) lane values (the factor
-// and one column). Always returns −1.
+// are NaN or meaningless). Allocates nothing: for nv > kFdDerivFixedNv the
+// scratch past the link records and the staged rows holds fd_deriv_slots(nv)
+// lane values (the factor and one column), otherwise they are on the stack.
+// Always returns −1.
 #pragma once
 
 #include "simd/kernels/driver.hpp"

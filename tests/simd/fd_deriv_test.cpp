@@ -111,6 +111,15 @@ const std::vector<NamedModel>& kernel_models() {
                  JointType::kSpherical, JointType::kPlanar,    JointType::kFree};
       m.push_back({"mixed_no_universal" + std::to_string(n), random_chain(o), n});
     }
+    // nv = 8 and 9: the last block compiled for its nv and the first with
+    // run-time loops (kFdDerivFixedNv)
+    for (int n : {8, 9}) {
+      RandomChainOptions o;
+      o.n_links = n;
+      o.seed = 400 + static_cast<std::uint64_t>(n);
+      o.types = {JointType::kRevolute, JointType::kPrismatic};
+      m.push_back({"one_dof" + std::to_string(n), random_chain(o), n});
+    }
     return m;
   }();
   return models;
