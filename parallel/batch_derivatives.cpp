@@ -252,12 +252,13 @@ BatchReport batch_fd_derivatives(const Chain<S>& model, int batch, const S* q, c
         simd::unpack<S>(t.view(kDq, n), out.dqdd_dq + f * nv2);
         simd::unpack<S>(t.view(kDv, n), out.dqdd_dv + f * nv2);
         simd::unpack<S>(t.view(kDtau, n), out.dqdd_dtau + f * nv2);
-        // flags[k] == 0: lane k has both margins > 0 and every output finite
+        // flags[k] == 0: lane k has both margins > 0 (the pivot row is NaN
+        // for non-finite matrices) and a finite β̇
         const simd::SoaBatch<S>& check = t.fields[kCheck];
         S* flags = t.lane_flags.data();
         for (std::ptrdiff_t k = 0; k < n; ++k)
           flags[k] = check(0, k) > S(0) && check(1, k) > S(0) ? S(0) : S(1);
-        for (int field : {kQdd, kDq, kDv, kDtau}) flag_non_finite(t.fields[field], n, flags);
+        flag_non_finite(t.fields[kQdd], n, flags);
         for (std::size_t k = 0; k < count; ++k) {
           if (flags[k] == S(0)) continue;
           // the checked reference decides (and NaN-fills a failed state)

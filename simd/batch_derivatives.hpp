@@ -44,7 +44,8 @@ void batch_rnea_derivatives(const BatchModel<S>& model, BatchWorkspace<S>& ws, S
 // rows), the three matrices (nv² rows each, row r · nv + c holds entry (r, c))
 // and two check rows per lane: row 0 the AB kernel's accuracy margin
 // (simd/batch_dynamics.hpp), row 1 the smallest relative Cholesky pivot
-// min_j L(j, j)² / 𝔐(j, j). A lane passed when both are > 0; a flagged lane's
+// min_j L(j, j)² / 𝔐(j, j), NaN when any of the three matrices' entries is
+// not finite. A lane passed when both are > 0 and β̇ is finite; a flagged lane's
 // outputs are not to be trusted (parallel/batch_derivatives.hpp redoes it on
 // the checked reference, whose verdict stands).
 template <typename S>

@@ -5,7 +5,7 @@
 // per lane (nv³/6 multiply-adds, nv square roots and divisions) and two
 // triangular solves per right-hand side (nv² each; 3 nv right-hand sides).
 // Up to kFdDerivFixedNv DOFs the block is compiled for its nv, chosen at run
-// time; measured 1.01 k instructions per Panda state in double on AVX2
+// time; measured 1.10 k instructions per Panda state in double on AVX2
 // (docs/derivatives.md; 4.07 k with the run-time loops). Forming 𝔐⁻¹ first
 // and the two products as dense nv × nv products in lanes costs the same
 // multiply-adds and measured 1.48 k: the solves stay.
@@ -15,11 +15,10 @@
 // be the inputs' own rows: each column is read before it is written, and 𝔐
 // is copied into the factor first) and one row receiving per lane the
 // smallest relative pivot min_j L(j, j)² / 𝔐(j, j) (> 0: 𝔐 positive
-// definite to the factorisation; ≤ 0 or NaN: breakdown, the lane's outputs
-// are NaN or meaningless). Allocates nothing: for nv > kFdDerivFixedNv the
-// scratch past the link records and the staged rows holds fd_deriv_slots(nv)
-// lane values (the factor and one column), otherwise they are on the stack.
-// Always returns −1.
+// definite to the factorisation and every output of the lane finite; ≤ 0:
+// breakdown; NaN: breakdown or some output not finite). Allocates nothing: for nv > kFdDerivFixedNv
+// the scratch past the link records and the staged rows holds fd_deriv_slots(nv) lane values (the
+// factor and one column), otherwise they are on the stack. Always returns −1.
 #pragma once
 
 #include "simd/kernels/driver.hpp"
@@ -74,21 +73,27 @@ SOADYN_SIMD_INLINE int fd_deriv_block(int nv_run, T* L, T* x, const BlockArgs<Sc
       }
     }
   }
+  // spread stays 0 while every output is finite (x − x is NaN for ±∞, NaN)
+  T spread = T(0);
+  const auto store_out = [&spread](const KernelArg<ScalarOf<T>>& arg, int row, const T& value) {
+    spread = spread + (value - value);
+    store_row<T>(arg, row, value);
+  };
   // columns of −𝔐⁻¹ ∂T/∂θ and −𝔐⁻¹ ∂T/∂β
   for (int which = 0; which < 2; ++which) {
     for (int c = 0; c < nv; ++c) {
       for (int r = 0; r < nv; ++r) x[r] = T(0) - load_row<T>(io.in[1 + which], r * nv + c);
       cholesky_solve<NV>(L, nv, 0, x);
-      for (int r = 0; r < nv; ++r) store_row<T>(io.out[which], r * nv + c, x[r]);
+      for (int r = 0; r < nv; ++r) store_out(io.out[which], r * nv + c, x[r]);
     }
   }
   // column c of 𝔐⁻¹: L Lᵀ x = e_c
   for (int c = 0; c < nv; ++c) {
     for (int r = 0; r < nv; ++r) x[r] = T(r == c ? 1 : 0);
     cholesky_solve<NV>(L, nv, c, x);
-    for (int r = 0; r < nv; ++r) store_row<T>(io.out[2], r * nv + c, x[r]);
+    for (int r = 0; r < nv; ++r) store_out(io.out[2], r * nv + c, x[r]);
   }
-  store_row<T>(io.out[3], 0, pivot);
+  store_row<T>(io.out[3], 0, pivot + spread);
   return -1;
 }
 

@@ -15,7 +15,9 @@
 // less: simd/README.md).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "core/forward_dynamics_derivatives.hpp"
 #include "core/random_chain.hpp"
@@ -203,6 +205,46 @@ TEST(SimdFdDerivatives, EmulatedSolvesMatch) {
     EXPECT_LE(relative_error(lane<double>(rdv, b), lane<double>(out.dv, b)), 1e-13);
     EXPECT_LE(relative_error(lane<double>(rminv, b), lane<double>(out.minv, b)), 1e-13);
     EXPECT_GT(pivot(0, b), 0.0);
+  }
+}
+
+// A lane whose results are not finite (here an infinite ∂T/∂θ entry, 𝔐
+// fine) gets a NaN pivot row; the other lanes keep their positive pivot.
+TEST(SimdFdDerivatives, NonFiniteResultsMakeThePivotRowNaN) {
+  const NamedModel& m = test_models().front();
+  const int nv = m.model.nv();
+  constexpr std::ptrdiff_t kStates = 13, kBad = 6;
+  const RowStates s = random_states(m.model, kStates, kSeed);
+  const BatchModel<double> model(m.model);
+  BatchWorkspace<double> ws(model, fd_derivatives_staged_rows(model));
+  SoaStates<double> x(s, m.model.nq(), nv);
+  SoaFd<double> out(nv, kStates);
+  batch_fd_derivatives(model, ws, x.q, x.v, x.u, out.views());
+  SoaBatch<double> tau(nv, kStates), dq(nv * nv, kStates), dv(nv * nv, kStates),
+      mass(nv * nv, kStates);
+  batch_rnea_derivatives(model, ws, x.q, x.v, out.qdd, tau, dq, dv, mass);
+  dq(nv + 1, kBad) = std::numeric_limits<double>::infinity();
+  SoaBatch<double> rdq(nv * nv, kStates), rdv(nv * nv, kStates), rminv(nv * nv, kStates),
+      pivot(1, kStates);
+  KernelCall<double> call{};
+  call.in[0] = {mass.data(), mass.stride(), nv * nv};
+  call.in[1] = {dq.data(), dq.stride(), nv * nv};
+  call.in[2] = {dv.data(), dv.stride(), nv * nv};
+  call.out[0] = {rdq.data(), rdq.stride(), nv * nv};
+  call.out[1] = {rdv.data(), rdv.stride(), nv * nv};
+  call.out[2] = {rminv.data(), rminv.stride(), nv * nv};
+  call.out[3] = {pivot.data(), pivot.stride(), 1};
+  call.n_in = 3;
+  call.n_out = 4;
+  call.count = static_cast<std::size_t>(kStates);
+  call.scratch = ws.scratch();
+  call.scratch_bytes = ws.bytes();
+  emulated_fd_deriv_test::fd_deriv_lanes<Emulated<double, 4>>(model.kernel_model(), call);
+  for (std::ptrdiff_t b = 0; b < kStates; ++b) {
+    if (b == kBad)
+      EXPECT_TRUE(std::isnan(pivot(0, b)));
+    else
+      EXPECT_GT(pivot(0, b), 0.0) << "state " << b;
   }
 }
 
