@@ -27,8 +27,8 @@ using ConstMap = Eigen::Map<const VecX<S>>;
 template <typename S>
 using RowMajorMap = Eigen::Map<Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
 
-// Whether all n values are finite, in one branch-free pass (x − x is 0 for a
-// finite x, NaN for ±∞ and NaN) that vectorises.
+// Whether all n values are finite, in one pass without early exits (x − x is
+// 0 for a finite x, NaN for ±∞ and NaN).
 template <typename S>
 bool all_finite_branch_free(const S* x, std::size_t n) {
   bool finite = true;
