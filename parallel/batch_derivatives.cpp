@@ -27,18 +27,40 @@ using ConstMap = Eigen::Map<const VecX<S>>;
 template <typename S>
 using RowMajorMap = Eigen::Map<Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
 
+// Whether all n values are finite, in one pass without early exits (x − x is
+// 0 for a finite x, NaN for ±∞ and NaN).
+template <typename S>
+bool all_finite_branch_free(const S* x, std::size_t n) {
+  bool finite = true;
+  for (std::size_t k = 0; k < n; ++k) finite &= x[k] - x[k] == S(0);
+  return finite;
+}
+
 // Every state's q (finite, unit quaternions), v and the third vector (finite),
-// before any work; the first bad state throws InputError naming it.
+// before any work; the first bad state throws InputError naming it. All-finite
+// arrays (the usual case) are accepted in one pass over each and, for a model
+// with quaternions, a pass over the states' norms; otherwise the states are
+// checked one by one to name the first bad one.
 template <typename S>
 void check_states(const Chain<S>& model, int batch, const S* q, const S* v, const S* u,
                   const char* u_name) {
   if (batch < 0) throw InputError("batch size must not be negative");
   const int nq = model.nq(), nv = model.nv();
+  const auto B = static_cast<std::size_t>(batch);
+  const bool finite = all_finite_branch_free(q, B * static_cast<std::size_t>(nq)) &&
+                      all_finite_branch_free(v, B * static_cast<std::size_t>(nv)) &&
+                      all_finite_branch_free(u, B * static_cast<std::size_t>(nv));
+  const bool quaternions =
+      std::any_of(model.links().begin(), model.links().end(),
+                  [](const Link<S>& l) { return l.joint.traits().has_quaternion(); });
+  if (finite && !quaternions) return;
   for (int s = 0; s < batch; ++s) {
     try {
-      check_vector<S>(ConstMap<S>(q + static_cast<std::ptrdiff_t>(s) * nq, nq), nq, "q");
-      check_vector<S>(ConstMap<S>(v + static_cast<std::ptrdiff_t>(s) * nv, nv), nv, "v");
-      check_vector<S>(ConstMap<S>(u + static_cast<std::ptrdiff_t>(s) * nv, nv), nv, u_name);
+      if (!finite) {
+        check_vector<S>(ConstMap<S>(q + static_cast<std::ptrdiff_t>(s) * nq, nq), nq, "q");
+        check_vector<S>(ConstMap<S>(v + static_cast<std::ptrdiff_t>(s) * nv, nv), nv, "v");
+        check_vector<S>(ConstMap<S>(u + static_cast<std::ptrdiff_t>(s) * nv, nv), nv, u_name);
+      }
       check_unit_quaternions(model, q + static_cast<std::ptrdiff_t>(s) * nq);
     } catch (const InputError& e) {
       throw InputError("state " + std::to_string(s) + ": " + e.what());
@@ -101,6 +123,17 @@ StateStatus reference_fd(const Chain<S>& model, DerivativesWorkspace<S>& ws, FdD
   return status;
 }
 
+// flags[k] stays 0 where every row of lane k of x is finite (x − x is 0 for a
+// finite x, NaN for ±∞ and NaN), else becomes NaN or nonzero; branch-free over
+// the lanes so that it vectorises.
+template <typename S>
+void flag_non_finite(const simd::SoaBatch<S>& x, std::ptrdiff_t count, S* flags) {
+  for (std::ptrdiff_t r = 0; r < x.rows(); ++r) {
+    const S* row = x.data() + r * x.stride();
+    for (std::ptrdiff_t k = 0; k < count; ++k) flags[k] += row[k] - row[k];
+  }
+}
+
 template <typename S>
 bool all_finite(const S* x, std::size_t n) {
   for (std::size_t k = 0; k < n; ++k)
@@ -135,7 +168,8 @@ struct SimdScratch {
       : ws(bm, staged_rows),
         tile(tile_states(model.nv())),
         reference_ws(model),
-        reference_out(model) {
+        reference_out(model),
+        lane_flags(tile) {
     for (int r : rows) fields.emplace_back(r, static_cast<std::ptrdiff_t>(tile));
   }
   simd::BatchWorkspace<S> ws;
@@ -143,6 +177,7 @@ struct SimdScratch {
   std::vector<simd::SoaBatch<S>> fields;
   DerivativesWorkspace<S> reference_ws;
   FdDerivatives<S> reference_out;
+  std::vector<S> lane_flags;  // one per lane of a tile (batch_fd_derivatives)
   // The first `count` lanes of field f.
   simd::SoaView<S> view(std::size_t f, std::ptrdiff_t count) {
     simd::SoaBatch<S>& x = fields[f];
@@ -217,17 +252,17 @@ BatchReport batch_fd_derivatives(const Chain<S>& model, int batch, const S* q, c
         simd::unpack<S>(t.view(kDq, n), out.dqdd_dq + f * nv2);
         simd::unpack<S>(t.view(kDv, n), out.dqdd_dv + f * nv2);
         simd::unpack<S>(t.view(kDtau, n), out.dqdd_dtau + f * nv2);
+        // flags[k] == 0: lane k has both margins > 0 (the pivot row is NaN
+        // for non-finite matrices) and a finite β̇
         const simd::SoaBatch<S>& check = t.fields[kCheck];
+        S* flags = t.lane_flags.data();
+        for (std::ptrdiff_t k = 0; k < n; ++k)
+          flags[k] = check(0, k) > S(0) && check(1, k) > S(0) ? S(0) : S(1);
+        flag_non_finite(t.fields[kQdd], n, flags);
         for (std::size_t k = 0; k < count; ++k) {
-          const std::size_t s = first + k;
-          const auto lane = static_cast<std::ptrdiff_t>(k);
-          const bool passed = check(0, lane) > S(0) && check(1, lane) > S(0) &&
-                              all_finite(out.qdd + s * nv, static_cast<std::size_t>(nv)) &&
-                              all_finite(out.dqdd_dq + s * nv2, static_cast<std::size_t>(nv2)) &&
-                              all_finite(out.dqdd_dv + s * nv2, static_cast<std::size_t>(nv2)) &&
-                              all_finite(out.dqdd_dtau + s * nv2, static_cast<std::size_t>(nv2));
-          if (passed) continue;
+          if (flags[k] == S(0)) continue;
           // the checked reference decides (and NaN-fills a failed state)
+          const std::size_t s = first + k;
           report.add(s, reference_fd(model, t.reference_ws, t.reference_out, q, v, tau, out, s));
         }
       });
