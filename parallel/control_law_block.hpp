@@ -25,82 +25,118 @@ class BlockControlLaw {
                   int steps)
       : model_(model), law_(law), bs_(block_size), steps_(static_cast<std::size_t>(steps)) {
     for (int t = 0; t < threads; ++t)
-      scratch_.emplace_back(static_cast<std::size_t>(model.nv()) * block_size);
+      scratch_.emplace_back(static_cast<std::size_t>(model.nq()),
+                            static_cast<std::size_t>(model.nv()), block_size);
   }
 
   // x.tau ← τ of the law at `step` for the states of `block`; when
   // `tau_given` x.tau already holds a feed-forward (a callback's) that takes
   // the place of u_ff. saturated[s] is set for the slots where sat clipped.
+  // Each signal is gathered once per call into a coordinate-major scratch
+  // (its layout resolved once, not per state and joint); the terms are then
+  // loops over the block's lanes.
   void evaluate(BlockDynamics<S>& dyn, const BatchTiles<S>& tiles, std::size_t block,
                 BlockView<S> x, int step, bool tau_given, int thread, unsigned char* saturated) {
+    Scratch& sc = scratch_[static_cast<std::size_t>(thread)];
+    const auto nq = static_cast<std::size_t>(model_.nq());
     const auto nv = static_cast<std::size_t>(model_.nv());
     const auto t = static_cast<std::size_t>(step);
-    auto sample = [&](std::size_t s) { return tiles.state_of(block, s); };
-    if (!tau_given) std::fill_n(x.tau, nv * bs_, S(0));
-    if (law_.u_ff.given())
-      for (std::size_t s = 0; s < bs_; ++s) {
-        const double* u = law_.u_ff.at(sample(s), t, nv, steps_);
-        for (std::size_t j = 0; j < nv; ++j) x.tau[j * bs_ + s] += S(u[j]);
-      }
-    std::vector<S>& g = scratch_[static_cast<std::size_t>(thread)].g;
+    for (std::size_t s = 0; s < bs_; ++s) sc.sample[s] = tiles.state_of(block, s);
+    if (!tau_given) {
+      if (law_.u_ff.given())
+        gather(law_.u_ff, nv, t, sc, x.tau);
+      else
+        std::fill_n(x.tau, nv * bs_, S(0));
+    }
     if (law_.gravity_compensation) {
       // g(q) = rnea(q, 0, 0)
-      dyn.gravity(x.q, g.data(), bs_, static_cast<std::ptrdiff_t>(bs_), thread);
-      for (std::size_t i = 0; i < nv * bs_; ++i) x.tau[i] += g[i];
+      dyn.gravity(x.q, sc.g.data(), bs_, static_cast<std::ptrdiff_t>(bs_), thread);
+      add(sc.g.data(), x.tau, nv * bs_);
     }
     if (law_.kp.given()) {
-      for (const Link<S>& l : model_.links()) add_stiffness(l.joint, x, t, sample);
+      // τ += Kp ∘ (q_ref ⊖ q)
+      gather(law_.kp, nv, t, sc, sc.gain.data());
+      gather(law_.q_ref, nq, t, sc, sc.q_ref.data());
+      for (const Link<S>& l : model_.links()) add_stiffness(l.joint, x, sc);
     }
     if (law_.kd.given()) {
-      for (std::size_t s = 0; s < bs_; ++s) {
-        const double* kd = law_.kd.at(sample(s), t, nv, steps_);
-        const double* vr = law_.v_ref.given() ? law_.v_ref.at(sample(s), t, nv, steps_) : nullptr;
-        for (std::size_t j = 0; j < nv; ++j) {
-          const std::size_t k = j * bs_ + s;
-          x.tau[k] += S(kd[j]) * ((vr ? S(vr[j]) : S(0)) - x.v[k]);
-        }
-      }
+      // τ += Kd ∘ (v_ref − v)
+      gather(law_.kd, nv, t, sc, sc.gain.data());
+      if (law_.v_ref.given()) gather(law_.v_ref, nv, t, sc, sc.v_ref.data());
+      const S* vr = law_.v_ref.given() ? sc.v_ref.data() : nullptr;
+      for (std::size_t i = 0; i < nv * bs_; ++i)
+        x.tau[i] += sc.gain[i] * ((vr ? vr[i] : S(0)) - x.v[i]);
     }
-    std::fill_n(saturated, bs_, static_cast<unsigned char>(0));
-    if (!law_.effort_limit) return;
+    // sat: clip each row to [−e, e] (a zero τ needs no clipping: e ≥ 0, core/chain).
+    const bool zero_tau = !tau_given && !law_.u_ff.given() && !law_.feedback();
+    if (!law_.effort_limit || zero_tau) {
+      std::fill_n(saturated, bs_, static_cast<unsigned char>(0));
+      return;
+    }
+    S* clipped_any = sc.clipped.data();
+    std::fill_n(clipped_any, bs_, S(0));
     for (std::size_t j = 0; j < nv; ++j) {
       const S e = model_.effort_limit()[static_cast<Eigen::Index>(j)];
       S* row = x.tau + j * bs_;
       for (std::size_t s = 0; s < bs_; ++s) {
         const S clipped = std::clamp(row[s], -e, e);
-        saturated[s] |= static_cast<unsigned char>(clipped != row[s]);
+        clipped_any[s] = clipped != row[s] ? S(1) : clipped_any[s];
         row[s] = clipped;
       }
     }
+    for (std::size_t s = 0; s < bs_; ++s) saturated[s] = clipped_any[s] != S(0);
   }
 
  private:
   struct Scratch {
-    explicit Scratch(std::size_t n) : g(n) {}
-    std::vector<S> g;
+    Scratch(std::size_t nq, std::size_t nv, std::size_t bs)
+        : g(nv * bs), gain(nv * bs), q_ref(nq * bs), v_ref(nv * bs), clipped(bs), sample(bs) {}
+    std::vector<S> g, gain, q_ref, v_ref;  // coordinate-major, n × block_size
+    std::vector<S> clipped;                // 1 for a slot whose τ sat clipped
+    std::vector<std::size_t> sample;       // the batch state behind each slot
   };
 
-  // τ += Kp ∘ (q_ref ⊖ q) for one joint's coordinates.
-  template <typename SampleOf>
-  void add_stiffness(const Joint<S>& j, BlockView<S> x, std::size_t t, SampleOf sample) const {
-    const auto nq = static_cast<std::size_t>(model_.nq());
-    const auto nv = static_cast<std::size_t>(model_.nv());
+  static void add(const S* from, S* to, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) to[i] += from[i];
+  }
+
+  // out[j·bs + s] ← the signal's value j for the sample of slot s at step t:
+  // a broadcast per coordinate when given once, else one row per slot.
+  void gather(const Signal& signal, std::size_t n, std::size_t t, const Scratch& sc, S* out) const {
+    if (signal.shape == Signal::Shape::kOnce) {
+      for (std::size_t j = 0; j < n; ++j) std::fill_n(out + j * bs_, bs_, S(signal.data[j]));
+      return;
+    }
+    for (std::size_t s = 0; s < bs_; ++s) {
+      const double* row = signal.at(sc.sample[s], t, n, steps_);
+      for (std::size_t j = 0; j < n; ++j) out[j * bs_ + s] = S(row[j]);
+    }
+  }
+
+  // τ += Kp ∘ (q_ref ⊖ q) for one joint's coordinates: over the lanes for a
+  // 1-DOF joint, state by state through difference_configuration otherwise.
+  void add_stiffness(const Joint<S>& j, BlockView<S> x, const Scratch& sc) const {
     const auto iq = static_cast<std::size_t>(j.iq), iv = static_cast<std::size_t>(j.iv);
+    if (j.nq == 1 && j.nv == 1) {
+      S* tau = x.tau + iv * bs_;
+      const S* q = x.q + iq * bs_;
+      const S* q_ref = sc.q_ref.data() + iq * bs_;
+      const S* kp = sc.gain.data() + iv * bs_;
+      for (std::size_t s = 0; s < bs_; ++s) tau[s] += kp[s] * (q_ref[s] - q[s]);
+      return;
+    }
     S q[7], q_ref[7], dq[6];
     for (std::size_t s = 0; s < bs_; ++s) {
-      const double* kp = law_.kp.at(sample(s), t, nv, steps_) + iv;
-      const double* qr = law_.q_ref.at(sample(s), t, nq, steps_) + iq;
-      if (j.nq == 1 && j.nv == 1) {
-        x.tau[iv * bs_ + s] += S(kp[0]) * (S(qr[0]) - x.q[iq * bs_ + s]);
-        continue;
-      }
       for (int k = 0; k < j.nq; ++k) {
-        q[k] = x.q[(iq + static_cast<std::size_t>(k)) * bs_ + s];
-        q_ref[k] = S(qr[k]);
+        const std::size_t r = (iq + static_cast<std::size_t>(k)) * bs_ + s;
+        q[k] = x.q[r];
+        q_ref[k] = sc.q_ref[r];
       }
       difference_configuration(j, q, q_ref, dq);  // q ⊕ dq = q_ref
-      for (int k = 0; k < j.nv; ++k)
-        x.tau[(iv + static_cast<std::size_t>(k)) * bs_ + s] += S(kp[k]) * dq[k];
+      for (int k = 0; k < j.nv; ++k) {
+        const std::size_t r = (iv + static_cast<std::size_t>(k)) * bs_ + s;
+        x.tau[r] += sc.gain[r] * dq[k];
+      }
     }
   }
 

@@ -54,36 +54,41 @@ class BlockStepper {
   // so the compiler vectorises them across states): failure(s) is the
   // dynamics' Failure if they failed in the step, else kNonFinite for NaN/inf,
   // kDiverged when |q|∞ or |v|∞ exceeds `limit`; outside_limits(s) when a
-  // coordinate is outside the model's [lower, upper].
+  // coordinate is outside the model's [lower, upper]. One pass over the rows:
+  // worst = |x|∞ over the slot's coordinates, +∞ once any is non-finite
+  // (|x| ≤ max is false for NaN and ±∞), so both tests read one accumulator.
   void classify(const BlockView<S>& x, S limit, int thread) {
     Scratch& sc = scratch_[static_cast<std::size_t>(thread)];
-    std::fill(sc.worst.begin(), sc.worst.end(), S(0));
-    std::fill(sc.nonfinite.begin(), sc.nonfinite.end(), 0);
-    std::fill(sc.outside.begin(), sc.outside.end(), 0);
-    const S huge = std::numeric_limits<S>::max();
-    auto scan = [&](const S* row, S lo, S hi) {
+    const S huge = std::numeric_limits<S>::max(), inf = std::numeric_limits<S>::infinity();
+    S* worst = sc.worst.data();
+    S* outside = sc.outside.data();
+    std::fill_n(worst, bs_, S(0));
+    std::fill_n(outside, bs_, S(0));
+    auto scan = [&](const S* row) {
       for (std::size_t i = 0; i < bs_; ++i) {
         const S a = std::abs(row[i]);
-        sc.nonfinite[i] |= static_cast<unsigned char>(!(a <= huge));
-        sc.worst[i] = a > sc.worst[i] ? a : sc.worst[i];
-        sc.outside[i] |= static_cast<unsigned char>((row[i] < lo) | (row[i] > hi));
+        worst[i] = a <= huge ? (a > worst[i] ? a : worst[i]) : inf;
       }
     };
-    for (int j = 0; j < model_.nq(); ++j)
-      scan(x.q + static_cast<std::size_t>(j) * bs_, model_.q_lower()[j], model_.q_upper()[j]);
-    for (int j = 0; j < model_.nv(); ++j)
-      scan(x.v + static_cast<std::size_t>(j) * bs_, -huge, huge);
+    for (int j = 0; j < model_.nq(); ++j) {
+      const S* row = x.q + static_cast<std::size_t>(j) * bs_;
+      const S lo = model_.q_lower()[j], hi = model_.q_upper()[j];
+      scan(row);
+      for (std::size_t i = 0; i < bs_; ++i)
+        outside[i] = (row[i] < lo) | (row[i] > hi) ? S(1) : outside[i];
+    }
+    for (int j = 0; j < model_.nv(); ++j) scan(x.v + static_cast<std::size_t>(j) * bs_);
     for (std::size_t i = 0; i < bs_; ++i)
       sc.failure[i] = sc.dynamics_failure[i] != Failure::kNone ? sc.dynamics_failure[i]
-                      : sc.nonfinite[i]                        ? Failure::kNonFinite
-                      : sc.worst[i] > limit                    ? Failure::kDiverged
+                      : worst[i] == inf                        ? Failure::kNonFinite
+                      : worst[i] > limit                       ? Failure::kDiverged
                                                                : Failure::kNone;
   }
   Failure failure(std::size_t s, int thread) const {
     return scratch_[static_cast<std::size_t>(thread)].failure[s];
   }
   bool outside_limits(std::size_t s, int thread) const {
-    return scratch_[static_cast<std::size_t>(thread)].outside[s] != 0;
+    return scratch_[static_cast<std::size_t>(thread)].outside[s] != S(0);
   }
 
   // JointLimitMode::kClamp (parallel/control_law.hpp): every 1-DOF coordinate
@@ -129,13 +134,12 @@ class BlockStepper {
           v_sum(nv),
           a_sum(nv),
           worst(bs),
-          nonfinite(bs),
           outside(bs),
           failure(bs),
           dynamics_failure(bs),
           stage_failure(bs) {}
-    std::vector<S> q_prev, v_prev, q_stage, v_stage, tau_eff, a, v_sum, a_sum, worst;
-    std::vector<unsigned char> nonfinite, outside;
+    std::vector<S> q_prev, v_prev, q_stage, v_stage, tau_eff, a, v_sum, a_sum;
+    std::vector<S> worst, outside;  // classify(): |x|∞ (+∞ if non-finite); 1 if outside limits
     // the step's verdict; one stage's dynamics; the first failure of the step's stages
     std::vector<Failure> failure, dynamics_failure;
     std::vector<StateStatus> stage_failure;

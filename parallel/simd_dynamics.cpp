@@ -5,6 +5,7 @@
 // Every block goes through the W-lane kernel (a partial one staged), so a
 // state gets the same bits whatever batch it is in.
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -31,18 +32,30 @@ class SimdDynamics final : public BlockDynamics<S> {
     Scratch& s = scratch_[static_cast<std::size_t>(thread)];
     const auto n = static_cast<std::ptrdiff_t>(count);
     const int nq = kernels_.nq(), nv = kernels_.nv();
-    if (s.check.size() < count) s.check.resize(count);
+    if (s.check.size() < count) {
+      s.check.resize(count);
+      s.redo.resize(count);
+    }
     simd::batch_aba(kernels_, s.ws, simd::SoaConstView<S>{q, nq, n, stride},
                     simd::SoaConstView<S>{v, nv, n, stride},
                     simd::SoaConstView<S>{tau, nv, n, stride}, simd::SoaView<S>{qdd, nv, n, stride},
                     simd::SoaView<S>{s.check.data(), 1, n, n}, isa_);
+    // A lane is redone when the kernel flagged it or any β̇ is non-finite: one
+    // vectorisable pass over the rows (|x| ≤ max is false for NaN and ±∞).
+    const S huge = std::numeric_limits<S>::max();
+    for (std::size_t k = 0; k < count; ++k) s.redo[k] = s.check[k] > S(0) ? S(0) : S(1);
+    for (int j = 0; j < nv; ++j) {
+      const S* row = qdd + j * stride;
+      for (std::size_t k = 0; k < count; ++k)
+        s.redo[k] = std::abs(row[k]) <= huge ? s.redo[k] : S(1);
+    }
     for (std::size_t k = 0; k < count; ++k) {
-      bool redo = !(s.check[k] > S(0));
-      for (int j = 0; j < nv && !redo; ++j)
-        redo = !std::isfinite(qdd[j * stride + static_cast<std::ptrdiff_t>(k)]);
-      StateStatus st;
-      if (redo) st = reference(s).forward(FdMethod::kAba, q, v, tau, qdd, k, stride);
-      if (status) status[k] = std::move(st);
+      if (s.redo[k] != S(0)) {
+        StateStatus st = reference(s).forward(FdMethod::kAba, q, v, tau, qdd, k, stride);
+        if (status) status[k] = std::move(st);
+      } else if (status && (!status[k].ok() || status[k].link != -1 || !status[k].detail.empty())) {
+        status[k] = StateStatus{};  // (an ok status is left as it is: no string work per lane)
+      }
     }
   }
 
@@ -63,7 +76,7 @@ class SimdDynamics final : public BlockDynamics<S> {
   struct Scratch {
     explicit Scratch(const simd::BatchModel<S>& m) : ws(m) {}
     simd::BatchWorkspace<S> ws;
-    std::vector<S> check, zeros;
+    std::vector<S> check, redo, zeros;             // redo: 1 for a lane the reference redoes
     std::optional<CheckedReference<S>> reference;  // made for the first flagged state
   };
 
