@@ -201,24 +201,26 @@ class Rollout {
     unsigned char* saturated = saturated_[static_cast<std::size_t>(thread)].data();
     law_.evaluate(*dynamics_, tiles_, block, t, step, bool(controls_.callback), thread, saturated);
     stepper_.step(o_.integrator, *dynamics_, t, S(o_.dt), thread);
-    // Flag, freeze and count, state by state.
     stepper_.classify(t, S(o_.divergence_limit), thread);
     if (o_.joint_limits == JointLimitMode::kClamp) stepper_.clamp_to_limits(t);
-    for (std::size_t s = 0; s < tiles_.block_size(); ++s) {
-      const std::size_t state = tiles_.state_of(block, s);
-      const bool real = tiles_.is_real(block, s);
-      if (real && st_.failure[state] == Failure::kNone) {
+    // Flag, freeze and count, state by state (a failed trajectory and the
+    // padding slots go back to their state before the step).
+    const std::size_t first = block * tiles_.block_size(), real = tiles_.count(block);
+    for (std::size_t s = 0; s < real; ++s) {
+      const std::size_t state = first + s;
+      if (st_.failure[state] == Failure::kNone) {
         const Failure f = stepper_.failure(s, thread);
-        if (f != Failure::kNone) {
-          st_.failure[state] = f;
-          st_.failed_step[state] = step + 1;
-        } else {
+        if (f == Failure::kNone) {
           st_.limit_violations[state] += stepper_.outside_limits(s, thread);
           st_.saturated_steps[state] += saturated[s];
+          continue;
         }
+        st_.failure[state] = f;
+        st_.failed_step[state] = step + 1;
       }
-      if (!real || st_.failure[state] != Failure::kNone) stepper_.restore(t, s, thread);
+      stepper_.restore(t, s, thread);
     }
+    for (std::size_t s = real; s < tiles_.block_size(); ++s) stepper_.restore(t, s, thread);
   }
 
   void record_block(std::size_t block, int thread, std::size_t rec, std::size_t records,
