@@ -41,6 +41,14 @@ class BlockControlLaw {
     const auto nq = static_cast<std::size_t>(model_.nq());
     const auto nv = static_cast<std::size_t>(model_.nv());
     const auto t = static_cast<std::size_t>(step);
+    // No term and no callback: τ = 0 for the whole rollout, written at the
+    // first step (nothing else writes x.tau) and within the limits (e ≥ 0,
+    // core/chain).
+    if (!tau_given && !law_.u_ff.given() && !law_.feedback()) {
+      if (step == 0) std::fill_n(x.tau, nv * bs_, S(0));
+      std::fill_n(saturated, bs_, static_cast<unsigned char>(0));
+      return;
+    }
     for (std::size_t s = 0; s < bs_; ++s) sc.sample[s] = tiles.state_of(block, s);
     if (!tau_given) {
       if (law_.u_ff.given())
@@ -67,9 +75,8 @@ class BlockControlLaw {
       for (std::size_t i = 0; i < nv * bs_; ++i)
         x.tau[i] += sc.gain[i] * ((vr ? vr[i] : S(0)) - x.v[i]);
     }
-    // sat: clip each row to [−e, e] (a zero τ needs no clipping: e ≥ 0, core/chain).
-    const bool zero_tau = !tau_given && !law_.u_ff.given() && !law_.feedback();
-    if (!law_.effort_limit || zero_tau) {
+    // sat: clip each row to [−e, e].
+    if (!law_.effort_limit) {
       std::fill_n(saturated, bs_, static_cast<unsigned char>(0));
       return;
     }

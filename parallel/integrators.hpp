@@ -54,33 +54,38 @@ class BlockStepper {
   // so the compiler vectorises them across states): failure(s) is the
   // dynamics' Failure if they failed in the step, else kNonFinite for NaN/inf,
   // kDiverged when |q|∞ or |v|∞ exceeds `limit`; outside_limits(s) when a
-  // coordinate is outside the model's [lower, upper]. One pass over the rows:
-  // worst = |x|∞ over the slot's coordinates, +∞ once any is non-finite
-  // (|x| ≤ max is false for NaN and ±∞), so both tests read one accumulator.
+  // coordinate is outside the model's [lower, upper]. One pass over the rows
+  // with three accumulators per slot: worst = max |x| (+∞ kept, NaN skipped),
+  // nan = Σ (x − x) (NaN once any x is NaN or ±∞, else 0) and excess =
+  // max(lower − q, q − upper) (> 0 outside), all plain max/add lane loops.
   void classify(const BlockView<S>& x, S limit, int thread) {
     Scratch& sc = scratch_[static_cast<std::size_t>(thread)];
-    const S huge = std::numeric_limits<S>::max(), inf = std::numeric_limits<S>::infinity();
     S* worst = sc.worst.data();
-    S* outside = sc.outside.data();
+    S* nan = sc.nan.data();
+    S* excess = sc.outside.data();
     std::fill_n(worst, bs_, S(0));
-    std::fill_n(outside, bs_, S(0));
+    std::fill_n(nan, bs_, S(0));
+    std::fill_n(excess, bs_, -std::numeric_limits<S>::infinity());
     auto scan = [&](const S* row) {
       for (std::size_t i = 0; i < bs_; ++i) {
         const S a = std::abs(row[i]);
-        worst[i] = a <= huge ? (a > worst[i] ? a : worst[i]) : inf;
+        worst[i] = a > worst[i] ? a : worst[i];
+        nan[i] += row[i] - row[i];
       }
     };
     for (int j = 0; j < model_.nq(); ++j) {
       const S* row = x.q + static_cast<std::size_t>(j) * bs_;
       const S lo = model_.q_lower()[j], hi = model_.q_upper()[j];
       scan(row);
-      for (std::size_t i = 0; i < bs_; ++i)
-        outside[i] = (row[i] < lo) | (row[i] > hi) ? S(1) : outside[i];
+      for (std::size_t i = 0; i < bs_; ++i) {
+        const S e = lo - row[i] > row[i] - hi ? lo - row[i] : row[i] - hi;
+        excess[i] = e > excess[i] ? e : excess[i];
+      }
     }
     for (int j = 0; j < model_.nv(); ++j) scan(x.v + static_cast<std::size_t>(j) * bs_);
     for (std::size_t i = 0; i < bs_; ++i)
       sc.failure[i] = sc.dynamics_failure[i] != Failure::kNone ? sc.dynamics_failure[i]
-                      : worst[i] == inf                        ? Failure::kNonFinite
+                      : nan[i] != S(0)                         ? Failure::kNonFinite
                       : worst[i] > limit                       ? Failure::kDiverged
                                                                : Failure::kNone;
   }
@@ -88,7 +93,7 @@ class BlockStepper {
     return scratch_[static_cast<std::size_t>(thread)].failure[s];
   }
   bool outside_limits(std::size_t s, int thread) const {
-    return scratch_[static_cast<std::size_t>(thread)].outside[s] != S(0);
+    return scratch_[static_cast<std::size_t>(thread)].outside[s] > S(0);
   }
 
   // JointLimitMode::kClamp (parallel/control_law.hpp): every 1-DOF coordinate
@@ -134,12 +139,13 @@ class BlockStepper {
           v_sum(nv),
           a_sum(nv),
           worst(bs),
+          nan(bs),
           outside(bs),
           failure(bs),
           dynamics_failure(bs),
           stage_failure(bs) {}
     std::vector<S> q_prev, v_prev, q_stage, v_stage, tau_eff, a, v_sum, a_sum;
-    std::vector<S> worst, outside;  // classify(): |x|∞ (+∞ if non-finite); 1 if outside limits
+    std::vector<S> worst, nan, outside;  // classify()'s accumulators (outside: the excess)
     // the step's verdict; one stage's dynamics; the first failure of the step's stages
     std::vector<Failure> failure, dynamics_failure;
     std::vector<StateStatus> stage_failure;
