@@ -32,9 +32,10 @@ class BlockControlLaw {
   // x.tau ← τ of the law at `step` for the states of `block`; when
   // `tau_given` x.tau already holds a feed-forward (a callback's) that takes
   // the place of u_ff. saturated[s] is set for the slots where sat clipped.
-  // Each signal is gathered once per call into a coordinate-major scratch
-  // (its layout resolved once, not per state and joint); the terms are then
-  // loops over the block's lanes.
+  // Each signal is gathered into a coordinate-major scratch (its layout
+  // resolved once, not per state and joint), the step-independent ones only
+  // when the thread moves to another block; the terms are then loops over
+  // the block's lanes.
   void evaluate(BlockDynamics<S>& dyn, const BatchTiles<S>& tiles, std::size_t block,
                 BlockView<S> x, int step, bool tau_given, int thread, unsigned char* saturated) {
     Scratch& sc = scratch_[static_cast<std::size_t>(thread)];
@@ -49,10 +50,14 @@ class BlockControlLaw {
       std::fill_n(saturated, bs_, static_cast<unsigned char>(0));
       return;
     }
-    for (std::size_t s = 0; s < bs_; ++s) sc.sample[s] = tiles.state_of(block, s);
+    const bool new_block = sc.block != block;
+    if (new_block) {
+      sc.block = block;
+      for (std::size_t s = 0; s < bs_; ++s) sc.sample[s] = tiles.state_of(block, s);
+    }
     if (!tau_given) {
       if (law_.u_ff.given())
-        gather(law_.u_ff, nv, t, sc, x.tau);
+        gather(law_.u_ff, nv, t, sc, x.tau, true);
       else
         std::fill_n(x.tau, nv * bs_, S(0));
     }
@@ -63,17 +68,17 @@ class BlockControlLaw {
     }
     if (law_.kp.given()) {
       // τ += Kp ∘ (q_ref ⊖ q)
-      gather(law_.kp, nv, t, sc, sc.gain.data());
-      gather(law_.q_ref, nq, t, sc, sc.q_ref.data());
+      gather(law_.kp, nv, t, sc, sc.kp.data(), new_block);
+      gather(law_.q_ref, nq, t, sc, sc.q_ref.data(), new_block);
       for (const Link<S>& l : model_.links()) add_stiffness(l.joint, x, sc);
     }
     if (law_.kd.given()) {
       // τ += Kd ∘ (v_ref − v)
-      gather(law_.kd, nv, t, sc, sc.gain.data());
-      if (law_.v_ref.given()) gather(law_.v_ref, nv, t, sc, sc.v_ref.data());
+      gather(law_.kd, nv, t, sc, sc.kd.data(), new_block);
+      if (law_.v_ref.given()) gather(law_.v_ref, nv, t, sc, sc.v_ref.data(), new_block);
       const S* vr = law_.v_ref.given() ? sc.v_ref.data() : nullptr;
       for (std::size_t i = 0; i < nv * bs_; ++i)
-        x.tau[i] += sc.gain[i] * ((vr ? vr[i] : S(0)) - x.v[i]);
+        x.tau[i] += sc.kd[i] * ((vr ? vr[i] : S(0)) - x.v[i]);
     }
     // sat: clip each row to [−e, e].
     if (!law_.effort_limit) {
@@ -97,10 +102,18 @@ class BlockControlLaw {
  private:
   struct Scratch {
     Scratch(std::size_t nq, std::size_t nv, std::size_t bs)
-        : g(nv * bs), gain(nv * bs), q_ref(nq * bs), v_ref(nv * bs), clipped(bs), sample(bs) {}
-    std::vector<S> g, gain, q_ref, v_ref;  // coordinate-major, n × block_size
-    std::vector<S> clipped;                // 1 for a slot whose τ sat clipped
-    std::vector<std::size_t> sample;       // the batch state behind each slot
+        : g(nv * bs),
+          kp(nv * bs),
+          kd(nv * bs),
+          q_ref(nq * bs),
+          v_ref(nv * bs),
+          clipped(bs),
+          sample(bs) {}
+    std::vector<S> g, kp, kd, q_ref, v_ref;  // coordinate-major, n × block_size
+    std::vector<S> clipped;                  // 1 for a slot whose τ sat clipped
+    // The block whose step-independent signals and samples are gathered.
+    std::size_t block = static_cast<std::size_t>(-1);
+    std::vector<std::size_t> sample;  // the batch state behind each slot
   };
 
   static void add(const S* from, S* to, std::size_t n) {
@@ -108,8 +121,12 @@ class BlockControlLaw {
   }
 
   // out[j·bs + s] ← the signal's value j for the sample of slot s at step t:
-  // a broadcast per coordinate when given once, else one row per slot.
-  void gather(const Signal& signal, std::size_t n, std::size_t t, const Scratch& sc, S* out) const {
+  // a broadcast per coordinate when given once, else one row per slot. A
+  // signal that does not change with the step is left as it is unless
+  // `refresh` (out then holds it for this block already).
+  void gather(const Signal& signal, std::size_t n, std::size_t t, const Scratch& sc, S* out,
+              bool refresh) const {
+    if (!refresh && signal.shape != Signal::Shape::kPerSampleStep) return;
     if (signal.shape == Signal::Shape::kOnce) {
       for (std::size_t j = 0; j < n; ++j) std::fill_n(out + j * bs_, bs_, S(signal.data[j]));
       return;
@@ -128,7 +145,7 @@ class BlockControlLaw {
       S* tau = x.tau + iv * bs_;
       const S* q = x.q + iq * bs_;
       const S* q_ref = sc.q_ref.data() + iq * bs_;
-      const S* kp = sc.gain.data() + iv * bs_;
+      const S* kp = sc.kp.data() + iv * bs_;
       for (std::size_t s = 0; s < bs_; ++s) tau[s] += kp[s] * (q_ref[s] - q[s]);
       return;
     }
@@ -142,7 +159,7 @@ class BlockControlLaw {
       difference_configuration(j, q, q_ref, dq);  // q ⊕ dq = q_ref
       for (int k = 0; k < j.nv; ++k) {
         const std::size_t r = (iv + static_cast<std::size_t>(k)) * bs_ + s;
-        x.tau[r] += sc.gain[r] * dq[k];
+        x.tau[r] += sc.kp[r] * dq[k];
       }
     }
   }
