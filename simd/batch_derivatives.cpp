@@ -52,14 +52,24 @@ bool rnea_derivatives_supported(const BatchModel<S>& model) {
   return true;
 }
 
+namespace {
+
+// InputError pointing to the reference `instead` unless the kernels take `model`.
+template <typename S>
+void require_kernel_support(const BatchModel<S>& model, const char* instead) {
+  if (!rnea_derivatives_supported(model))
+    throw InputError(
+        std::string("the batched derivative kernels do not handle universal joints; use ") +
+        instead);
+}
+
+}  // namespace
+
 template <typename S>
 void batch_rnea_derivatives(const BatchModel<S>& model, BatchWorkspace<S>& ws, SoaIn<S> q,
                             SoaIn<S> v, SoaIn<S> qdd, SoaOut<S> tau, SoaOut<S> dtau_dq,
                             SoaOut<S> dtau_dv, SoaOut<S> mass, Isa isa) {
-  if (!rnea_derivatives_supported(model))
-    throw InputError(
-        "the batched derivative kernel does not handle universal joints; use "
-        "inverse_dynamics_derivatives");
+  require_kernel_support(model, "inverse_dynamics_derivatives");
   const std::ptrdiff_t B = q.batch;
   const int nq = model.nq(), nv = model.nv();
   check_view(q, nq, B, "q");
@@ -88,10 +98,7 @@ int fd_derivatives_staged_rows(const BatchModel<S>& model) {
 template <typename S>
 void batch_fd_derivatives(const BatchModel<S>& model, BatchWorkspace<S>& ws, SoaIn<S> q, SoaIn<S> v,
                           SoaIn<S> tau, const FdDerivativeViews<S>& out, Isa isa) {
-  if (!rnea_derivatives_supported(model))
-    throw InputError(
-        "the batched derivative kernels do not handle universal joints; use "
-        "forward_dynamics_derivatives");
+  require_kernel_support(model, "forward_dynamics_derivatives");
   const std::ptrdiff_t B = q.batch;
   const int nq = model.nq(), nv = model.nv();
   check_view(q, nq, B, "q");

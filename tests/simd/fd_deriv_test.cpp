@@ -26,6 +26,7 @@
 #define SOADYN_SIMD_NS emulated_fd_deriv_test
 #include "simd/emulated.hpp"
 #include "simd/kernels/fd_deriv_kernel.hpp"
+#include "tests/simd/derivatives_test_util.hpp"
 #include "tests/simd/simd_test_util.hpp"
 #include "tests/support/sanitizers.hpp"
 
@@ -44,12 +45,6 @@ struct FdRows {
   std::vector<VecX<double>> qdd, dq, dv, minv;
   std::vector<bool> ok;
 };
-
-template <typename R>
-VecX<double> row_major(const MatX<R>& m) {
-  const Eigen::Matrix<R, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> r = m;
-  return Eigen::Map<const VecX<R>>(r.data(), r.size()).template cast<double>();
-}
 
 template <typename R>
 FdRows reference(const Chain<double>& model_f64, const RowStates& s) {
@@ -102,17 +97,7 @@ struct SoaFd {
 
 const std::vector<NamedModel>& kernel_models() {
   static const std::vector<NamedModel> models = [] {
-    std::vector<NamedModel> m;
-    for (const NamedModel& t : test_models())
-      if (!has_multi_dof_joints(t)) m.push_back(t);
-    for (int n : {2, 7, 32, 128}) {
-      RandomChainOptions o;
-      o.n_links = n;
-      o.seed = 300 + static_cast<std::uint64_t>(n);
-      o.types = {JointType::kRevolute,  JointType::kPrismatic, JointType::kCylindrical,
-                 JointType::kSpherical, JointType::kPlanar,    JointType::kFree};
-      m.push_back({"mixed_no_universal" + std::to_string(n), random_chain(o), n});
-    }
+    std::vector<NamedModel> m = derivative_kernel_models();
     // nv = 8 and 9: the last block compiled for its nv and the first with
     // run-time loops (kFdDerivFixedNv)
     for (int n : {8, 9}) {

@@ -30,6 +30,7 @@
 #define SOADYN_SIMD_NS emulated_rnea_deriv_test
 #include "simd/emulated.hpp"
 #include "simd/kernels/rnea_deriv_kernel.hpp"
+#include "tests/simd/derivatives_test_util.hpp"
 #include "tests/simd/simd_test_util.hpp"
 #include "tests/support/sanitizers.hpp"
 
@@ -46,12 +47,6 @@ int states_for(int n_links) {
 struct IdDerivativeRows {
   std::vector<VecX<double>> tau, dq, dv, mass;
 };
-
-template <typename R>
-VecX<double> row_major(const MatX<R>& m) {
-  const Eigen::Matrix<R, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> r = m;
-  return Eigen::Map<const VecX<R>>(r.data(), r.size()).template cast<double>();
-}
 
 template <typename R>
 IdDerivativeRows reference(const Chain<double>& model_f64, const RowStates& s) {
@@ -117,20 +112,7 @@ IdDerivativeRows run_emulated(const BatchModel<S>& model, BatchWorkspace<S>& ws,
 // The test models with every joint type but the universal one, which the
 // kernel refuses (checked below).
 const std::vector<NamedModel>& kernel_models() {
-  static const std::vector<NamedModel> models = [] {
-    std::vector<NamedModel> m;
-    for (const NamedModel& t : test_models())
-      if (!has_multi_dof_joints(t)) m.push_back(t);
-    for (int n : {2, 7, 32, 128}) {
-      RandomChainOptions o;
-      o.n_links = n;
-      o.seed = 300 + static_cast<std::uint64_t>(n);
-      o.types = {JointType::kRevolute,  JointType::kPrismatic, JointType::kCylindrical,
-                 JointType::kSpherical, JointType::kPlanar,    JointType::kFree};
-      m.push_back({"mixed_no_universal" + std::to_string(n), random_chain(o), n});
-    }
-    return m;
-  }();
+  static const std::vector<NamedModel> models = derivative_kernel_models();
   return models;
 }
 
