@@ -13,6 +13,14 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 option(SOADYN_WERROR "Treat warnings as errors (CI)" OFF)
+# ccache, when installed, serves every build tree of the same flags from one
+# cache: `pip install .` (setup.py's CMake build, ctest pip_install) then reuses
+# the objects of the build it runs beside instead of compiling them again.
+find_program(SOADYN_CCACHE_PROGRAM ccache)
+option(SOADYN_CCACHE "Compile through ccache when it is installed" ON)
+if(SOADYN_CCACHE AND SOADYN_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${SOADYN_CCACHE_PROGRAM})
+endif()
 option(SOADYN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SOADYN_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(SOADYN_BUILD_PYTHON "Build the Python bindings" ON)
