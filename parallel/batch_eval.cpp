@@ -191,10 +191,9 @@ BatchReport reference_fd(const PreparedModel& model, FdMethod method, std::size_
       qdd, nv);
 }
 
-// One state: a batch-first (1, n) array is SoA with stride 1, so the W-lane
-// kernel reads the caller's arrays (a staged partial block: the same bits as
-// in any batch) with a workspace from the model's pool — no allocation after
-// the first call. False when the accuracy check flags the state or β̇ is not
+// One state: the one-lane AB kernel (with the accuracy check) on the caller's
+// arrays, with a workspace from the model's pool — no allocation after the
+// first call (see simd_unchecked on the last bits). False when the accuracy check flags the state or β̇ is not
 // finite: the caller then takes the general path, which redoes it on the
 // checked reference.
 template <typename S>
@@ -203,9 +202,8 @@ bool one_state_fd(const PreparedModel& model, const S* q, const S* v, const S* t
   const int nq = kernels.nq(), nv = kernels.nv();
   const PreparedModel::Borrowed<S> ws = model.borrow_workspace<S>();
   S check = 0;
-  simd::batch_aba(kernels, *ws, simd::SoaConstView<S>{q, nq, 1, 1},
-                  simd::SoaConstView<S>{v, nv, 1, 1}, simd::SoaConstView<S>{tau, nv, 1, 1},
-                  simd::SoaView<S>{qdd, nv, 1, 1}, simd::SoaView<S>{&check, 1, 1, 1});
+  simd::aba(kernels, *ws, Eigen::Map<const VecX<S>>(q, nq), Eigen::Map<const VecX<S>>(v, nv),
+            Eigen::Map<const VecX<S>>(tau, nv), Eigen::Map<VecX<S>>(qdd, nv), check);
   return check > S(0) && check_result(qdd, static_cast<std::size_t>(nv), "qdd").ok();
 }
 
@@ -245,23 +243,22 @@ BatchReport simd_fd(const PreparedModel& model, std::size_t batch, const S* q, c
 // output is not finite fails with kNonFinite (check_result: `what` names the
 // output, `cols` > 0 makes it a matrix).
 //
-// One state goes straight through: batch-first (1, n) is SoA with stride 1,
-// and the workspace comes from the model's pool (no allocation after the
-// first call; the same W-lane kernel, so the same bits as in any batch).
-template <typename S, typename Run>
+// One state goes straight through run_one(ws), the one-lane kernel, with a
+// workspace from the model's pool (no allocation after the first call): a W-lane
+// kernel would compute all W lanes for it (2.7× the one-lane kernel's time for
+// the Panda's 𝔐). Its last bits may differ from the same state's in a batch
+// (the W-lane kernels fuse multiply-adds and take xsimd's sin and cos, the
+// one-lane kernel libm's); batches give the same bits for any thread count.
+template <typename S, typename Run, typename RunOne>
 BatchReport simd_unchecked(const PreparedModel& model, std::size_t batch,
                            std::initializer_list<std::pair<const S*, int>> inputs, S* out,
                            int out_rows, int staged_rows, const char* what, std::size_t cols,
-                           const BatchOptions& options, Run run) {
+                           const BatchOptions& options, Run run, RunOne run_one) {
   const int threads = options.parallel.threads;
   const simd::BatchModel<S>& kernels = model.kernels<S>();
   const auto width = static_cast<std::size_t>(out_rows);
   if (batch == 1) {
-    const PreparedModel::Borrowed<S> ws = model.borrow_workspace<S>();
-    std::array<simd::SoaConstView<S>, 3> in_views{};
-    std::size_t k = 0;
-    for (const auto& in : inputs) in_views[k++] = {in.first, in.second, 1, 1};
-    run(*ws, in_views, simd::SoaView<S>{out, out_rows, 1, 1});
+    run_one(*model.borrow_workspace<S>());
     BatchReport report(1);
     StateStatus st = check_result(out, width, what, cols);
     if (!st.ok()) {
@@ -311,6 +308,12 @@ BatchReport simd_id(const PreparedModel& model, std::size_t batch, const S* q, c
                            options,
                            [&](simd::BatchWorkspace<S>& ws, const auto& in, simd::SoaView<S> out) {
                              simd::batch_rnea(kernels, ws, in[0], in[1], in[2], out);
+                           },
+                           [&](simd::BatchWorkspace<S>& ws) {
+                             simd::rnea(kernels, ws, Eigen::Map<const VecX<S>>(q, nq),
+                                        Eigen::Map<const VecX<S>>(v, nv),
+                                        Eigen::Map<const VecX<S>>(qdd, nv),
+                                        Eigen::Map<VecX<S>>(tau, nv));
                            });
 }
 
@@ -325,6 +328,11 @@ BatchReport simd_mass(const PreparedModel& model, std::size_t batch, const S* q,
                            options,
                            [&](simd::BatchWorkspace<S>& ws, const auto& in, simd::SoaView<S> out) {
                              simd::batch_crba(kernels, ws, in[0], out);
+                           },
+                           [&](simd::BatchWorkspace<S>& ws) {
+                             // 𝔐 is symmetric: row-major is column-major
+                             simd::crba(kernels, ws, Eigen::Map<const VecX<S>>(q, kernels.nq()),
+                                        Eigen::Map<MatX<S>>(mass, nv, nv));
                            });
 }
 

@@ -3,11 +3,15 @@
 //  * batch_mass_matrix on the kernel agrees with the reference path in float
 //    and double (1e-12 / 2e-6 relative to the largest entry: the kernel sums
 //    the same products of link constants in other frames, with FMA);
-//  * a state gives the same bits alone (B = 1, the pooled one-state path) as
-//    inside a batch, and the same bits for 1 and 2 threads;
+//  * a state alone (B = 1: the one-lane kernel, pooled workspace) agrees with
+//    the same state inside a batch (the W-lane kernel) to 1e-12 relative to
+//    the largest entry — the same recursions, rounded apart only by fused
+//    multiply-adds and sin/cos —, and a batch gives the same bits for 1 and
+//    2 threads;
 //  * a non-finite result fails that state only (kNonFinite, NaN row);
 //  * repeated one-state calls allocate nothing after the first (a counting
 //    operator new in this test binary).
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -118,7 +122,7 @@ TEST(BatchKernels, MassOnTheCrbKernelMatchesTheReferenceFloat) {
 
 // Every entry point on the kernels: state 100 alone, state 100 of a batch of
 // 150 (three blocks) on 1 and on 2 threads — the same bits.
-TEST(BatchKernels, OneStateGivesTheBitsItHasInABatchForAnyThreadCount) {
+TEST(BatchKernels, OneStateAgreesWithItsBatchAndBatchesGiveTheSameBitsForAnyThreadCount) {
   for (const Chain<double>& model : models()) {
     SCOPED_TRACE(model.name());
     const PreparedModel prepared(model);
@@ -146,8 +150,14 @@ TEST(BatchKernels, OneStateGivesTheBitsItHasInABatchForAnyThreadCount) {
     for (int which = 0; which < 3; ++which) {
       SCOPED_TRACE(which);
       const std::vector<double> alone = run(which, 1, s, 1);
-      EXPECT_EQ(alone, run(which, x.size, 0, 1));
-      EXPECT_EQ(alone, run(which, x.size, 0, 2));
+      const std::vector<double> batched = run(which, x.size, 0, 1);
+      EXPECT_EQ(batched, run(which, x.size, 0, 2));
+      double largest = 0, off = 0;
+      for (std::size_t k = 0; k < alone.size(); ++k) {
+        largest = std::max(largest, std::abs(batched[k]));
+        off = std::max(off, std::abs(alone[k] - batched[k]));
+      }
+      EXPECT_LE(off, 1e-12 * largest);
     }
   }
 }
