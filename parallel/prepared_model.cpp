@@ -23,7 +23,7 @@ template <typename S>
 PreparedModel::Borrowed<S>::Borrowed(Borrowed&&) noexcept = default;
 
 template <typename S>
-PreparedModel::Borrowed<S>::~Borrowed() {
+PreparedModel::Borrowed<S>::Borrowed::~Borrowed() {
   if (!ws_) return;
   const std::lock_guard<std::mutex> lock(pool_->mutex);
   pool_->idle.push_back(std::move(ws_));

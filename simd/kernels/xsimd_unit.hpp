@@ -11,8 +11,12 @@
 
 // GCC 12 reports -Wuninitialized inside its own AVX-512 intrinsics (the
 // `__Y = __Y` idiom of _mm512_undefined_*, GCC bug 105593).
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <xsimd/xsimd.hpp>
 #pragma GCC diagnostic pop
+#else
+#include <xsimd/xsimd.hpp>
+#endif
