@@ -67,8 +67,9 @@ BENCHMARK(BM_Rollout_Panda)
     ->Unit(benchmark::kMillisecond);
 
 // The control law inside the rollout: feed-forward (B, T, nv) + PD on a
-// per-sample reference + gravity compensation (one batched RNEA per step), with
-// the effort limits; semi-implicit, f64, no recording. args: batch, threads.
+// per-sample reference + gravity compensation (one batched gravity kernel
+// call per step, simd/kernels/gravity_kernel.hpp), with the effort limits;
+// semi-implicit, f64, no recording. args: batch, threads.
 void BM_RolloutControlled_Panda(benchmark::State& state) {
   const int B = static_cast<int>(state.range(0));
   const Batch b = batch_of(B);

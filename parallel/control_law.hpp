@@ -7,7 +7,8 @@
 // every term optional and combinable; ⊖ is the configuration difference
 // (core/joint.hpp difference_configuration: q ⊕ (q_ref ⊖ q) = q_ref, quaternion
 // joints included); g(q) = rnea(q, 0, 0), the gravity torque, from the batched
-// Newton–Euler kernel (parallel/block_dynamics.hpp) when gravity_compensation;
+// gravity kernel (parallel/block_dynamics.hpp, simd/kernels/gravity_kernel.hpp)
+// when gravity_compensation;
 // sat clips each coordinate to the model's effort limit [−e, e] (URDF
 // `effort`, +∞ when absent) when effort_limit. The model's viscous damping
 // −d ∘ v is added outside the saturation by the integrator

@@ -59,15 +59,12 @@ class SimdDynamics final : public BlockDynamics<S> {
     }
   }
 
+  // g(q) = rnea(q, 0, 0) by the gravity kernel (simd/kernels/gravity_kernel.hpp).
   void gravity(const S* q, S* g, std::size_t count, std::ptrdiff_t stride, int thread) override {
     Scratch& s = scratch_[static_cast<std::size_t>(thread)];
     const auto n = static_cast<std::ptrdiff_t>(count);
-    const int nv = kernels_.nv();
-    const std::size_t need = static_cast<std::size_t>(nv) * static_cast<std::size_t>(stride);
-    if (s.zeros.size() < need) s.zeros.assign(need, S(0));
-    const simd::SoaConstView<S> z{s.zeros.data(), nv, n, stride};
-    simd::batch_rnea(kernels_, s.ws, simd::SoaConstView<S>{q, kernels_.nq(), n, stride}, z, z,
-                     simd::SoaView<S>{g, nv, n, stride}, isa_);
+    simd::batch_gravity(kernels_, s.ws, simd::SoaConstView<S>{q, kernels_.nq(), n, stride},
+                        simd::SoaView<S>{g, kernels_.nv(), n, stride}, isa_);
   }
 
   const char* name() const override { return simd::isa_name(isa_).data(); }
@@ -76,7 +73,7 @@ class SimdDynamics final : public BlockDynamics<S> {
   struct Scratch {
     explicit Scratch(const simd::BatchModel<S>& m) : ws(m) {}
     simd::BatchWorkspace<S> ws;
-    std::vector<S> check, redo, zeros;             // redo: 1 for a lane the reference redoes
+    std::vector<S> check, redo;                    // redo: 1 for a lane the reference redoes
     std::optional<CheckedReference<S>> reference;  // made for the first flagged state
   };
 

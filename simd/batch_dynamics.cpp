@@ -150,6 +150,19 @@ void batch_rnea(const BatchModel<S>& model, BatchWorkspace<S>& ws, SoaIn<S> q, S
 }
 
 template <typename S>
+void batch_gravity(const BatchModel<S>& model, BatchWorkspace<S>& ws, SoaIn<S> q, SoaOut<S> g,
+                   Isa isa) {
+  const std::ptrdiff_t B = q.batch;
+  check_view(q, model.nq(), B, "q");
+  check_view(g, model.nv(), B, "g");
+  if (B == 0) return;
+  const KernelCall<S> call =
+      make_call<S>(model, ws, {arg(q.data, q.stride, model.nq())}, {{g.data, g.stride, model.nv()}},
+                   static_cast<std::size_t>(B));
+  detail::kernels<KernelFamily::kGravity, S>(isa).batch(model.kernel_model(), call);
+}
+
+template <typename S>
 void batch_crba(const BatchModel<S>& model, BatchWorkspace<S>& ws, SoaIn<S> q, SoaOut<S> mass,
                 Isa isa) {
   const std::ptrdiff_t B = q.batch;
@@ -195,6 +208,16 @@ void rnea(const BatchModel<S>& model, BatchWorkspace<S>& ws, const VecIn<S>& q, 
 }
 
 template <typename S>
+void gravity(const BatchModel<S>& model, BatchWorkspace<S>& ws, const VecIn<S>& q, VecOut<S> g,
+             Isa isa) {
+  check_size(q.size(), model.nq(), "q");
+  check_size(g.size(), model.nv(), "g");
+  const KernelCall<S> call =
+      make_call<S>(model, ws, {arg(q.data(), 1, model.nq())}, {{g.data(), 1, model.nv()}}, 1);
+  detail::kernels<KernelFamily::kGravity, S>(isa).single(model.kernel_model(), call);
+}
+
+template <typename S>
 void crba(const BatchModel<S>& model, BatchWorkspace<S>& ws, const VecIn<S>& q, MatOut<S> mass,
           Isa isa) {
   check_size(q.size(), model.nq(), "q");
@@ -226,6 +249,9 @@ void crba(const BatchModel<S>& model, BatchWorkspace<S>& ws, const VecIn<S>& q, 
                     const VecIn<S>&, VecOut<S>, S&, Isa);                                          \
   template void rnea(const BatchModel<S>&, BatchWorkspace<S>&, const VecIn<S>&, const VecIn<S>&,   \
                      const VecIn<S>&, VecOut<S>, Isa);                                             \
+  template void batch_gravity(const BatchModel<S>&, BatchWorkspace<S>&, SoaIn<S>, SoaOut<S>, Isa); \
+  template void gravity(const BatchModel<S>&, BatchWorkspace<S>&, const VecIn<S>&, VecOut<S>,      \
+                        Isa);                                                                      \
   template void batch_crba(const BatchModel<S>&, BatchWorkspace<S>&, SoaIn<S>, SoaOut<S>, Isa);    \
   template void crba(const BatchModel<S>&, BatchWorkspace<S>&, const VecIn<S>&, MatOut<S>, Isa);
 SOADYN_INSTANTIATE(float)

@@ -4,8 +4,9 @@
 //   BatchWorkspace<S>  per-thread scratch, sized once; the calls allocate nothing
 //   batch_aba          β̇ = 𝔐⁻¹ (T − 𝔆) by the AB algorithm (Eq. 45, 46, 61)
 //   batch_rnea         T = 𝔐 β̇ + 𝔆 by Newton–Euler (Eq. 17)
+//   batch_gravity      g(θ) = rnea(θ, 0, 0), the gravity torque (Eq. 17 at rest)
 //   batch_crba         𝔐 by composite rigid bodies (Eq. 25, 28)
-//   aba, rnea, crba    one state through the one-lane kernel (lowest latency)
+//   aba, rnea, gravity, crba  one state through the one-lane kernel (lowest latency)
 //
 // S is double or float. Inputs and outputs are SoA views (simd/layout.hpp):
 // q has nq rows, v, tau, qdd nv rows, all with the same batch B. Results match
@@ -86,6 +87,14 @@ template <typename S>
 void batch_rnea(const BatchModel<S>& model, BatchWorkspace<S>& ws, SoaIn<S> q, SoaIn<S> v,
                 SoaIn<S> qdd, SoaOut<S> tau, Isa isa = active_isa());
 
+// g(θ) = rnea(θ, 0, 0) of each state: q has nq rows, g nv rows. The chain
+// at rest has no velocity terms, so the kernel (kernels/gravity_kernel.hpp)
+// carries only gravity's acceleration base to tip and the outboard bodies'
+// first moments tip to base: a fraction of batch_rnea's work.
+template <typename S>
+void batch_gravity(const BatchModel<S>& model, BatchWorkspace<S>& ws, SoaIn<S> q, SoaOut<S> g,
+                   Isa isa = active_isa());
+
 // 𝔐 of each state (symmetric, both triangles written, armature on the
 // diagonal): row r · nv + c of `mass` (nv² rows) holds 𝔐(r, c). `ws` must
 // have been made with crba_staged_rows(model) staged rows (InputError
@@ -110,6 +119,10 @@ void aba(const BatchModel<S>& model, BatchWorkspace<S>& ws, const VecIn<S>& q, c
 template <typename S>
 void rnea(const BatchModel<S>& model, BatchWorkspace<S>& ws, const VecIn<S>& q, const VecIn<S>& v,
           const VecIn<S>& qdd, VecOut<S> tau, Isa isa = active_isa());
+
+template <typename S>
+void gravity(const BatchModel<S>& model, BatchWorkspace<S>& ws, const VecIn<S>& q, VecOut<S> g,
+             Isa isa = active_isa());
 
 // 𝔐 (nv × nv, column-major as Eigen's; symmetric) of one state q (nq)
 // through the one-lane kernel; `ws` as for batch_crba.

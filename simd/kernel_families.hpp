@@ -9,6 +9,7 @@ namespace soadyn::simd {
 enum class KernelFamily {
   kAba,        // kernel aba: β̇ by the AB algorithm (kernels/aba_kernel.hpp)
   kRnea,       // kernel rnea: T by Newton–Euler (kernels/rnea_kernel.hpp)
+  kGravity,    // kernel gravity: g(θ) = rnea(θ, 0, 0) at rest (kernels/gravity_kernel.hpp)
   kCrba,       // kernel crba: the mass matrix by composite rigid bodies (kernels/crba_kernel.hpp)
   kFrames,     // kernel frames: world poses and velocities of frames (kernels/frames_kernel.hpp)
   kRneaDeriv,  // kernel rnea_deriv: T, ∂T/∂θ, ∂T/∂β, 𝔐 (kernels/rnea_deriv_kernel.hpp)
