@@ -42,6 +42,10 @@ struct Signal {
     }
     return data;
   }
+  // at(sample + 1, …) − at(sample, …).
+  std::size_t sample_stride(std::size_t n, std::size_t steps) const {
+    return shape == Shape::kOnce ? 0 : shape == Shape::kPerSample ? n : steps * n;
+  }
   // Number of doubles behind `data` for a batch of B over `steps` steps.
   std::size_t size(std::size_t batch, std::size_t steps, std::size_t n) const;
 };

@@ -7,7 +7,9 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
+#include <limits>
 #include <vector>
 
 #include "core/chain.hpp"
@@ -61,42 +63,34 @@ class BlockControlLaw {
       else
         std::fill_n(x.tau, nv * bs_, S(0));
     }
-    if (law_.gravity_compensation) {
-      // g(q) = rnea(q, 0, 0)
+    if (law_.gravity_compensation)  // g(q) = rnea(q, 0, 0)
       dyn.gravity(x.q, sc.g.data(), bs_, static_cast<std::ptrdiff_t>(bs_), thread);
-      add(sc.g.data(), x.tau, nv * bs_);
-    }
     if (law_.kp.given()) {
-      // τ += Kp ∘ (q_ref ⊖ q)
       gather(law_.kp, nv, t, sc, sc.kp.data(), new_block);
       gather(law_.q_ref, nq, t, sc, sc.q_ref.data(), new_block);
-      for (const Link<S>& l : model_.links()) add_stiffness(l.joint, x, sc);
+      for (const Link<S>& l : model_.links()) configuration_error(l.joint, x, sc);
     }
     if (law_.kd.given()) {
-      // τ += Kd ∘ (v_ref − v)
       gather(law_.kd, nv, t, sc, sc.kd.data(), new_block);
       if (law_.v_ref.given()) gather(law_.v_ref, nv, t, sc, sc.v_ref.data(), new_block);
-      const S* vr = law_.v_ref.given() ? sc.v_ref.data() : nullptr;
-      for (std::size_t i = 0; i < nv * bs_; ++i)
-        x.tau[i] += sc.kd[i] * ((vr ? vr[i] : S(0)) - x.v[i]);
     }
-    // sat: clip each row to [−e, e].
-    if (!law_.effort_limit) {
-      std::fill_n(saturated, bs_, static_cast<unsigned char>(0));
-      return;
-    }
+    // One pass per coordinate row: τ += g;  τ += Kp ∘ (q_ref ⊖ q);
+    // τ += Kd ∘ (v_ref − v);  then sat clips τ to [−e, e].
     S* clipped_any = sc.clipped.data();
     std::fill_n(clipped_any, bs_, S(0));
     for (std::size_t j = 0; j < nv; ++j) {
-      const S e = model_.effort_limit()[static_cast<Eigen::Index>(j)];
-      S* row = x.tau + j * bs_;
-      for (std::size_t s = 0; s < bs_; ++s) {
-        const S clipped = std::clamp(row[s], -e, e);
-        clipped_any[s] = clipped != row[s] ? S(1) : clipped_any[s];
-        row[s] = clipped;
-      }
+      const std::size_t r = j * bs_;
+      const Terms terms{law_.gravity_compensation ? sc.g.data() + r : nullptr,
+                        law_.kp.given() ? sc.kp.data() + r : nullptr,
+                        sc.dq.data() + r,
+                        law_.kd.given() ? sc.kd.data() + r : nullptr,
+                        law_.v_ref.given() ? sc.v_ref.data() + r : nullptr,
+                        x.v + r};
+      const S e = law_.effort_limit ? model_.effort_limit()[static_cast<Eigen::Index>(j)]
+                                    : std::numeric_limits<S>::infinity();
+      add_terms(terms, e, x.tau + r, clipped_any);
     }
-    for (std::size_t s = 0; s < bs_; ++s) saturated[s] = clipped_any[s] != S(0);
+    for (std::size_t s = 0; s < bs_; ++s) saturated[s] = clipped_any[s] > S(0);
   }
 
  private:
@@ -104,21 +98,18 @@ class BlockControlLaw {
     Scratch(std::size_t nq, std::size_t nv, std::size_t bs)
         : g(nv * bs),
           kp(nv * bs),
+          dq(nv * bs),
           kd(nv * bs),
           q_ref(nq * bs),
           v_ref(nv * bs),
           clipped(bs),
           sample(bs) {}
-    std::vector<S> g, kp, kd, q_ref, v_ref;  // coordinate-major, n × block_size
-    std::vector<S> clipped;                  // 1 for a slot whose τ sat clipped
+    std::vector<S> g, kp, dq, kd, q_ref, v_ref;  // coordinate-major, n × block_size
+    std::vector<S> clipped;  // per slot the largest |τ| − e (> 0: sat clipped)
     // The block whose step-independent signals and samples are gathered.
     std::size_t block = static_cast<std::size_t>(-1);
     std::vector<std::size_t> sample;  // the batch state behind each slot
   };
-
-  static void add(const S* from, S* to, std::size_t n) {
-    for (std::size_t i = 0; i < n; ++i) to[i] += from[i];
-  }
 
   // out[j·bs + s] ← the signal's value j for the sample of slot s at step t:
   // a broadcast per coordinate when given once, else one row per slot. A
@@ -131,22 +122,74 @@ class BlockControlLaw {
       for (std::size_t j = 0; j < n; ++j) std::fill_n(out + j * bs_, bs_, S(signal.data[j]));
       return;
     }
+    // signal.at(sample, t) = at(0, t) + sample · sample_stride, resolved once
+    const double* first = signal.at(0, t, n, steps_);
+    const std::size_t stride = signal.sample_stride(n, steps_);
     for (std::size_t s = 0; s < bs_; ++s) {
-      const double* row = signal.at(sc.sample[s], t, n, steps_);
+      const double* row = first + sc.sample[s] * stride;
       for (std::size_t j = 0; j < n; ++j) out[j * bs_ + s] = S(row[j]);
     }
   }
 
-  // τ += Kp ∘ (q_ref ⊖ q) for one joint's coordinates: over the lanes for a
-  // 1-DOF joint, state by state through difference_configuration otherwise.
-  void add_stiffness(const Joint<S>& j, BlockView<S> x, const Scratch& sc) const {
+  // The rows of one coordinate's terms (nullptr: the term is absent).
+  struct Terms {
+    const S *g, *kp, *dq, *kd, *v_ref, *v;
+  };
+
+  // τ ← sat(τ + g + Kp ∘ dq + Kd ∘ (v_ref − v)) over one row of the block,
+  // the terms added in that order (absent ones skipped); clipped[s] set
+  // where sat clipped. With g, Kp and Kd all given (the controlled rollouts'
+  // common law) one loop reads and writes τ once; otherwise a loop per term.
+  void add_terms(const Terms& t, S e, S* tau, S* clipped) const {
+    if (t.g && t.kp && t.kd) {
+      if (t.v_ref) return full_law_row<true>(t, e, tau, clipped);
+      return full_law_row<false>(t, e, tau, clipped);
+    }
+    if (t.g)
+      for (std::size_t s = 0; s < bs_; ++s) tau[s] += t.g[s];
+    if (t.kp)
+      for (std::size_t s = 0; s < bs_; ++s) tau[s] += t.kp[s] * t.dq[s];
+    if (t.kd && t.v_ref)
+      for (std::size_t s = 0; s < bs_; ++s) tau[s] += t.kd[s] * (t.v_ref[s] - t.v[s]);
+    if (t.kd && !t.v_ref)
+      for (std::size_t s = 0; s < bs_; ++s) tau[s] += t.kd[s] * (S(0) - t.v[s]);
+    for (std::size_t s = 0; s < bs_; ++s) tau[s] = saturate(e, tau[s], clipped[s]);
+  }
+
+  // (__restrict: τ and clipped overlap no term, and six inputs would need
+  // more run-time alias checks than GCC versions a loop for.)
+  template <bool kVref>
+  void full_law_row(const Terms& t, S e, S* __restrict tau, S* __restrict clipped) const {
+    const S *g = t.g, *kp = t.kp, *dq = t.dq, *kd = t.kd, *v_ref = t.v_ref, *v = t.v;
+    for (std::size_t s = 0; s < bs_; ++s) {
+      S x = tau[s] + g[s];
+      x += kp[s] * dq[s];
+      x += kd[s] * ((kVref ? v_ref[s] : S(0)) - v[s]);
+      tau[s] = saturate(e, x, clipped[s]);
+    }
+  }
+
+  // sat: x clipped to [−e, e] (e = +∞ when effort limits are off); clipped
+  // keeps the largest |x| − e of the slot's rows (> 0: sat clipped). Plain
+  // compares, so that the loops vectorise to max / min; a NaN x stays NaN
+  // (the step then fails its trajectory).
+  static S saturate(S e, S x, S& clipped) {
+    const S over = std::abs(x) - e;
+    clipped = over > clipped ? over : clipped;
+    const S lo = -e;
+    x = lo > x ? lo : x;
+    return e < x ? e : x;
+  }
+
+  // sc.dq ← q_ref ⊖ q for one joint's coordinates: over the lanes for a 1-DOF
+  // joint, state by state through difference_configuration otherwise.
+  void configuration_error(const Joint<S>& j, BlockView<S> x, Scratch& sc) const {
     const auto iq = static_cast<std::size_t>(j.iq), iv = static_cast<std::size_t>(j.iv);
     if (j.nq == 1 && j.nv == 1) {
-      S* tau = x.tau + iv * bs_;
+      S* dq = sc.dq.data() + iv * bs_;
       const S* q = x.q + iq * bs_;
       const S* q_ref = sc.q_ref.data() + iq * bs_;
-      const S* kp = sc.kp.data() + iv * bs_;
-      for (std::size_t s = 0; s < bs_; ++s) tau[s] += kp[s] * (q_ref[s] - q[s]);
+      for (std::size_t s = 0; s < bs_; ++s) dq[s] = q_ref[s] - q[s];
       return;
     }
     S q[7], q_ref[7], dq[6];
@@ -157,10 +200,7 @@ class BlockControlLaw {
         q_ref[k] = sc.q_ref[r];
       }
       difference_configuration(j, q, q_ref, dq);  // q ⊕ dq = q_ref
-      for (int k = 0; k < j.nv; ++k) {
-        const std::size_t r = (iv + static_cast<std::size_t>(k)) * bs_ + s;
-        x.tau[r] += sc.kp[r] * dq[k];
-      }
+      for (int k = 0; k < j.nv; ++k) sc.dq[(iv + static_cast<std::size_t>(k)) * bs_ + s] = dq[k];
     }
   }
 
