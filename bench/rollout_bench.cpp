@@ -4,7 +4,8 @@
 //
 //   build/release/bench/rollout_bench --benchmark_repetitions=5
 //   --benchmark_report_aggregates_only=true
-// (--benchmark_filter=FramesOverhead for the frames target alone).
+// (--benchmark_filter=FramesOverhead for the frames target alone,
+// GravityTorque for the gravity kernel against the RNEA kernel at rest).
 #include <benchmark/benchmark.h>
 
 #include <vector>
@@ -173,6 +174,34 @@ BENCHMARK(BM_BareBatchAba_Panda<float>)
     ->Name("BM_BareBatchAba_Panda_f32")
     ->Arg(4096)
     ->Unit(benchmark::kMillisecond);
+
+// The gravity compensation's torque g(q) = rnea(q, 0, 0) over the same batch
+// (f64, SoA, one thread): the gravity kernel (arg 1) against the RNEA kernel
+// called with β = β̇ = 0 (arg 0), which the controlled rollout used before.
+void BM_GravityTorque_Panda(benchmark::State& state) {
+  const int B = static_cast<int>(state.range(0));
+  const bool gravity_kernel = state.range(1) != 0;
+  const Batch b = batch_of(B);
+  const soadyn::simd::BatchModel<double> model(panda());
+  soadyn::simd::BatchWorkspace<double> ws(model);
+  soadyn::simd::SoaBatch<double> q(7, B), zero(7, B), g(7, B);
+  soadyn::simd::pack(b.q.data(), q.view());
+  for (std::ptrdiff_t j = 0; j < 7; ++j)
+    for (std::ptrdiff_t s = 0; s < B; ++s) zero(j, s) = 0;
+  for (auto _ : state) {
+    if (gravity_kernel)
+      soadyn::simd::batch_gravity(model, ws, q.view(), g.view());
+    else
+      soadyn::simd::batch_rnea(model, ws, q.view(), zero.view(), zero.view(), g.view());
+    benchmark::DoNotOptimize(g(0, 0));
+  }
+  state.SetItemsProcessed(state.iterations() * B);
+  state.SetLabel(soadyn::simd::isa_name(soadyn::simd::active_isa()).data());
+}
+BENCHMARK(BM_GravityTorque_Panda)
+    ->ArgNames({"batch", "gravity_kernel"})
+    ->ArgsProduct({{4096}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
