@@ -7,7 +7,8 @@
 // every term optional and combinable; ⊖ is the configuration difference
 // (core/joint.hpp difference_configuration: q ⊕ (q_ref ⊖ q) = q_ref, quaternion
 // joints included); g(q) = rnea(q, 0, 0), the gravity torque, from the batched
-// Newton–Euler kernel (parallel/block_dynamics.hpp) when gravity_compensation;
+// gravity kernel (parallel/block_dynamics.hpp, simd/kernels/gravity_kernel.hpp)
+// when gravity_compensation;
 // sat clips each coordinate to the model's effort limit [−e, e] (URDF
 // `effort`, +∞ when absent) when effort_limit. The model's viscous damping
 // −d ∘ v is added outside the saturation by the integrator
@@ -40,6 +41,10 @@ struct Signal {
       case Shape::kPerSampleStep: return data + (sample * steps + step) * n;
     }
     return data;
+  }
+  // at(sample + 1, …) − at(sample, …).
+  std::size_t sample_stride(std::size_t n, std::size_t steps) const {
+    return shape == Shape::kOnce ? 0 : shape == Shape::kPerSample ? n : steps * n;
   }
   // Number of doubles behind `data` for a batch of B over `steps` steps.
   std::size_t size(std::size_t batch, std::size_t steps, std::size_t n) const;
