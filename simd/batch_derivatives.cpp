@@ -4,14 +4,11 @@
 
 #include "core/error.hpp"
 #include "simd/isa_entries.hpp"
+#include "simd/kernels/rnea_deriv_slots.hpp"
 
 namespace soadyn::simd {
 
 namespace {
-
-// The kernel's per-link and per-DOF record slots (kernels/rnea_deriv_kernel.hpp).
-constexpr int kLinkSlots = 6 + 6 + 21 + 36;
-constexpr int kColumnSlots = 18;
 
 // The ∇ID kernel over checked arguments; T (tau_data) and 𝔐 may be null.
 template <typename S>
@@ -41,7 +38,8 @@ void run_rnea_derivatives(const BatchModel<S>& model, BatchWorkspace<S>& ws, Soa
 template <typename S>
 int rnea_derivatives_staged_rows(const BatchModel<S>& model) {
   const int nv = model.nv();
-  return model.nq() + 3 * nv + 3 * nv * nv + kLinkSlots * model.n_links() + kColumnSlots * nv;
+  return model.nq() + 3 * nv + 3 * nv * nv + kRneaDerivLinkSlots * model.n_links() +
+         kRneaDerivColumnSlots * nv;
 }
 
 template <typename S>

@@ -1,23 +1,35 @@
 // The derivatives of Newton–Euler inverse dynamics (Eq. 17) on W lanes at
 // once: T, ∂T/∂θ (tangent space), ∂T/∂β and ∂T/∂β̇ = 𝔐, by the recursions of
-// core/inverse_dynamics_derivatives.hpp (derivation in docs/derivatives.md),
-// in the kernels' frames (simd/README.md) with gravity as the base
-// acceleration A(n+1) = [0; −g]. Storage index i = paper k = n − i.
+// docs/derivatives.md with every quantity in ONE set of axes, the base's (as
+// Carpentier and Mansard do in the world frame, RSS 2018), each link's taken
+// about its own origin O_k: moving a quantity between links is then a shift
+// by their offset (one cross product, no rotation), composite inertias add
+// after that shift, and the O(n²) part is 6-vector dot products. The origins
+// stay at the links so that no product cancels digits against a lever arm to a
+// far origin. Gravity is the base acceleration A(n+1) = [0; −g]. Storage index
+// i = paper k = n − i; r(k) = O_k − O_{k+1}, in the base's axes.
 //
-// base-to-tip (paper: k = n … 1), V⁺ = φ*(k+1, k) V(k+1), A⁺ = φ*(k+1, k) A(k+1):
-//   V(k) = V⁺ + H*(k) β(k),  A(k) = A⁺ + H*(k) β̇(k) + V(k) × H*(k) β(k)
-//   Ḣ(k) = V⁺ × H*(k),  Ḧ(k) = A⁺ × H*(k) + V⁺ × Ḣ(k),  Γ(k) = Ḣ(k) + V(k) × H*(k)
-// tip-to-base (paper: k = 1 … n): f(k), R(k) (Eq. 17b, 25) and
-//   B(k) = φ(k, k−1) B(k−1) φ*(k, k−1) + V ×* M − M V× + (M V)⊼,
-// then per joint b the four 6 × r_v blocks R H*, Bᵀ H*, R Ḧ + B Ḣ (+ H* ×* f)
-// and R Γ + B H* carried towards the base, one φ(a, a−1) per link, giving the
-// rows and columns of joint b against every joint a inboard of it.
+// base-to-tip (paper: k = n … 1), per link its rotation R(k) = R(k+1) R(k+1, k),
+// the joint columns J(k) = R(k) H*(k), V⁺ = [ω; v + ω × r] of V(k+1), A⁺ of A(k+1), and
+//   Ḣ(k) = V⁺ × J(k),  Ḧ(k) = A⁺ × J(k) + V⁺ × Ḣ(k),
+//   V(k) = V⁺ + J β(k),  A(k) = A⁺ + J β̇(k) + Ḣ(k) β(k)              (Eq. 17a)
+//   Γ(k) = Ḣ(k) + V(k) × J(k) = 2 Ḣ(k) + (J β(k)) × J(k),
+// and link k's own M(k), f(k) = M A + V ×* M V and B(k);
+// tip-to-base (paper: k = 1 … n): T(k) = J(k)ᵀ f(k) (Eq. 17b), then per joint b
+// the blocks R J, Bᵀ J, R Ḧ + B Ḣ (+ J ×* f) and R Γ + B J give the rows and
+// columns of joint b against every joint a inboard of it, one shift by
+// O_b − O_a and one dot product each; f(k), R(k) (Eq. 25) and B(k) are
+// shifted by r(k) and added into the parent's.
+//
+// B(k) = V ×* M − M V× + (M V)⊼ annihilates pure translations: it is
+// [[S − k̃, 0], [−2 g̃, 0]] with (k; g) = M V and S symmetric (12 numbers,
+// not 36; velocity_inertia below), and shifts as S' = S + 2 (r·g) 1 − (g rᵀ +
+// r gᵀ), k' = k + r × g.
 //
 // The universal joint (whose H*(k) varies with θ) is not handled: the public
-// call refuses such models (simd/batch_derivatives.hpp). Cost: O(n) 6 × 6
-// work per link (B(k)'s transport, twelve force transforms, is the largest
-// part) and four force transforms per pair of joints; measured 10.0 k
-// instructions per Panda state in double on AVX2 (docs/derivatives.md).
+// call refuses such models (simd/batch_derivatives.hpp). Cost: O(n) 3 × 3
+// work per link and three force shifts and five dot products per pair of
+// joints; measured in instructions per Panda state in docs/derivatives.md.
 //
 // Arguments: in θ (nq rows), β (nv), β̇ (nv); out T (nv rows), ∂T/∂θ and
 // ∂T/∂β (nv² rows each, row r · nv + c holds ∂T(r)/∂x(c)), and 𝔐 (nv² rows);
@@ -28,52 +40,66 @@
 
 #include "simd/kernels/driver.hpp"
 #include "simd/kernels/link_kernel.hpp"
+#include "simd/kernels/rnea_deriv_slots.hpp"
 
 namespace soadyn::simd::SOADYN_SIMD_NS {
 
-// A general 6 × 6 (motion to force), by columns.
+// A link frame in the base frame: x_base = R x + p.
 template <typename T>
-struct Dense6T {
-  Vec6T<T> col[6];
+struct BasePose {
+  Mat3T<T> R;
+  Vec3T<T> p;
+};
+
+// A spatial inertia about a link's origin in the base's axes, M = [[I, h̃],
+// [−h̃, m 1]] (Eq. 10 with the first moment h = m c).
+template <typename T>
+struct Inertia {
+  Sym3T<T> I;
+  Vec3T<T> h;
+  T m;
+};
+
+// B = [[S − k̃, 0], [−2 g̃, 0]] (S symmetric), about a link's origin.
+template <typename T>
+struct VelocityInertia {
+  Sym3T<T> S;
+  Vec3T<T> k, g;
 };
 
 // The derivative records: per link, then per degree of freedom.
 template <typename T>
 struct DerivLinkRecord {
-  Vec6T<T> V, A;  // V(k), A(k)
-  Sym6T<T> R;     // R(k), composite
-  Dense6T<T> B;   // B(k), composite
+  BasePose<T> X;         // R(k), O_k
+  Vec6T<T> V, A, f;      // V(k), A(k), f(k)
+  Inertia<T> R;          // R(k), composite
+  VelocityInertia<T> B;  // B(k), composite
 };
 
 template <typename T>
 struct DerivJointColumns {
-  Vec6T<T> H_dot, H_ddot, Gamma;  // Ḣ(k), Ḧ(k), Γ(k): one column each
+  Vec6T<T> J, H_dot, H_ddot, Gamma;  // J(k), Ḣ(k), Ḧ(k), Γ(k): one column each
 };
-
-template <typename S>
-constexpr int kDerivLinkSlots = 6 + 6 + 21 + 36;
-template <typename S>
-constexpr int kDerivColumnSlots = 18;
 
 // Lane values of the derivative records of a model.
 template <typename S>
 int rnea_deriv_slots(const KernelModel<S>& model) {
-  return kDerivLinkSlots<S> * model.n_links + kDerivColumnSlots<S> * model.nv;
+  return kRneaDerivLinkSlots * model.n_links + kRneaDerivColumnSlots * model.nv;
 }
 
-// The records of link i at deriv + 69 i + 18 iv, its columns after them.
+// The records of link i, its columns after them.
 template <typename T>
 SOADYN_SIMD_INLINE DerivLinkRecord<T>& deriv_link(T* deriv, int i,
                                                   const LinkConstants<ScalarOf<T>>& L) {
-  static_assert(sizeof(DerivLinkRecord<T>) == kDerivLinkSlots<ScalarOf<T>> * sizeof(T));
-  return *reinterpret_cast<DerivLinkRecord<T>*>(deriv + kDerivLinkSlots<ScalarOf<T>> * i +
-                                                kDerivColumnSlots<ScalarOf<T>> * L.iv);
+  static_assert(sizeof(DerivLinkRecord<T>) == kRneaDerivLinkSlots * sizeof(T));
+  return *reinterpret_cast<DerivLinkRecord<T>*>(deriv + kRneaDerivLinkSlots * i +
+                                                kRneaDerivColumnSlots * L.iv);
 }
 
 template <typename T>
 SOADYN_SIMD_INLINE DerivJointColumns<T>* deriv_columns(T* deriv, int i,
                                                        const LinkConstants<ScalarOf<T>>& L) {
-  static_assert(sizeof(DerivJointColumns<T>) == kDerivColumnSlots<ScalarOf<T>> * sizeof(T));
+  static_assert(sizeof(DerivJointColumns<T>) == kRneaDerivColumnSlots * sizeof(T));
   return reinterpret_cast<DerivJointColumns<T>*>(&deriv_link(deriv, i, L) + 1);
 }
 
@@ -86,18 +112,8 @@ SOADYN_SIMD_INLINE int parent_of(int i) {
 // ---- spatial algebra the derivatives add ----------------------------------
 
 template <typename T>
-SOADYN_SIMD_INLINE Vec6T<T> operator-(const Vec6T<T>& a, const Vec6T<T>& b) {
-  return {a.ang - b.ang, a.lin - b.lin};
-}
-
-template <typename T>
 SOADYN_SIMD_INLINE Vec6T<T> scaled(const T& k, const Vec6T<T>& x) {
   return {k * x.ang, k * x.lin};
-}
-
-template <typename T>
-SOADYN_SIMD_INLINE const T& component(const Vec6T<T>& x, int k) {
-  return k < 3 ? x.ang[k] : x.lin[k - 3];
 }
 
 // V × u, the motion cross product: [ω × u_ω; v × u_ω + ω × u_v].
@@ -112,178 +128,208 @@ SOADYN_SIMD_INLINE Vec6T<T> force_cross(const Vec6T<T>& V, const Vec6T<T>& f) {
   return {cross(V.ang, f.ang) + cross(V.lin, f.lin), cross(V.ang, f.lin)};
 }
 
+// S x for a symmetric 3 × 3 (9 operations).
 template <typename T>
-SOADYN_SIMD_INLINE Vec6T<T> operator*(const Dense6T<T>& B, const Vec6T<T>& x) {
-  Vec6T<T> y = scaled(x.ang[0], B.col[0]);
+SOADYN_SIMD_INLINE Vec3T<T> operator*(const Sym3T<T>& S, const Vec3T<T>& x) {
+  Vec3T<T> y;
   SOADYN_SIMD_UNROLL
-  for (int k = 1; k < 6; ++k) y = y + scaled(component(x, k), B.col[k]);
+  for (int r = 0; r < 3; ++r) y[r] = S(r, 0) * x[0] + S(r, 1) * x[1] + S(r, 2) * x[2];
   return y;
 }
 
-// Bᵀ h
+// M x = [I x_ω + h × x_v; m x_v − h × x_ω] (27 operations).
 template <typename T>
-SOADYN_SIMD_INLINE Vec6T<T> transpose_times(const Dense6T<T>& B, const Vec6T<T>& h) {
-  return {{{dot(B.col[0], h), dot(B.col[1], h), dot(B.col[2], h)}},
-          {{dot(B.col[3], h), dot(B.col[4], h), dot(B.col[5], h)}}};
+SOADYN_SIMD_INLINE Vec6T<T> operator*(const Inertia<T>& M, const Vec6T<T>& x) {
+  return {M.I * x.ang + cross(M.h, x.lin), M.m * x.lin - cross(M.h, x.ang)};
+}
+
+// B x = [S x_ω + x_ω × k; 2 x_ω × g] (24 operations).
+template <typename T>
+SOADYN_SIMD_INLINE Vec6T<T> operator*(const VelocityInertia<T>& B, const Vec6T<T>& x) {
+  return {B.S * x.ang + cross(x.ang, B.k), T(2) * cross(x.ang, B.g)};
+}
+
+// Bᵀ x = [S x_ω + k × x_ω + 2 g × x_v; 0]: the angular part (24 operations).
+template <typename T>
+SOADYN_SIMD_INLINE Vec3T<T> transpose_times(const VelocityInertia<T>& B, const Vec6T<T>& x) {
+  return B.S * x.ang + cross(B.k, x.ang) + T(2) * cross(B.g, x.lin);
 }
 
 template <typename T>
-SOADYN_SIMD_INLINE Dense6T<T> transposed(const Dense6T<T>& B) {
-  Dense6T<T> C;
+SOADYN_SIMD_INLINE void add_to(Sym3T<T>& P, const Sym3T<T>& X) {
   SOADYN_SIMD_UNROLL
-  for (int r = 0; r < 6; ++r) SOADYN_SIMD_UNROLL
-  for (int c = 0; c < 6; ++c) {
-    T& dst = c < 3 ? C.col[r].ang[c] : C.col[r].lin[c - 3];
-    dst = component(B.col[c], r);
+  for (int k = 0; k < 6; ++k) P.s[k] = P.s[k] + X.s[k];
+}
+
+// ---- poses, shifts and inertias -----------------------------------------------
+
+// X(k) = X(k+1) φ(k+1, k) for a fast link: R = R⁺ Rx(β) Rz(θ) by turning
+// pairs of columns (24 operations); the offset r = R⁺ p(k+1, k) of O_k from
+// O_{k+1}, in the base's axes, and p = p⁺ + r.
+template <typename T>
+SOADYN_SIMD_INLINE void fast_pose(const BasePose<T>& P, const LinkConstants<ScalarOf<T>>& L,
+                                  const FastRecord<T>& rec, BasePose<T>& W, Vec3T<T>& r) {
+  const FastFrame<T> X = fast_frame(L, rec);
+  SOADYN_SIMD_UNROLL
+  for (int i = 0; i < 3; ++i) {
+    const T c1 = X.rx.c * P.R.m[i][1] + X.rx.s * P.R.m[i][2];
+    W.R.m[i][2] = X.rx.c * P.R.m[i][2] - X.rx.s * P.R.m[i][1];
+    W.R.m[i][0] = X.rz.c * P.R.m[i][0] + X.rz.s * c1;
+    W.R.m[i][1] = X.rz.c * c1 - X.rz.s * P.R.m[i][0];
   }
-  return C;
+  r = rotate(P.R, X.p);
+  W.p = P.p + r;
 }
 
+// The same for a general link's full R and p (36 operations).
 template <typename T>
-SOADYN_SIMD_INLINE void add_to(Sym6T<T>& P, const Sym6T<T>& X) {
+SOADYN_SIMD_INLINE void general_pose(const BasePose<T>& P, const GeneralRecord<T>& rec,
+                                     BasePose<T>& W, Vec3T<T>& r) {
+  W.R = P.R * rec.R;
+  r = rotate(P.R, rec.p);
+  W.p = P.p + r;
+}
+
+// A motion vector moved to the point r from its origin: [ω; v + ω × r].
+template <typename T>
+SOADYN_SIMD_INLINE Vec6T<T> shift_motion(const Vec6T<T>& u, const Vec3T<T>& r) {
+  return {u.ang, u.lin + cross(u.ang, r)};
+}
+
+// A force moved to the point −r from its origin: [N + r × F; F].
+template <typename T>
+SOADYN_SIMD_INLINE Vec6T<T> shift_force(const Vec6T<T>& f, const Vec3T<T>& r) {
+  return {f.ang + cross(r, f.lin), f.lin};
+}
+
+// P ← P + 2 (r·q) 1 − (q rᵀ + r qᵀ), the shift of a second moment (15 operations).
+template <typename T>
+SOADYN_SIMD_INLINE void add_shift(Sym3T<T>& P, const Vec3T<T>& r, const Vec3T<T>& q) {
+  const T rq2 = T(2) * dot(r, q);
   SOADYN_SIMD_UNROLL
-  for (int k = 0; k < 6; ++k) {
-    P.A.s[k] = P.A.s[k] + X.A.s[k];
-    P.C.s[k] = P.C.s[k] + X.C.s[k];
+  for (int i = 0; i < 3; ++i) {
+    SOADYN_SIMD_UNROLL
+    for (int j = i; j < 3; ++j) P(i, j) = P(i, j) - (q[i] * r[j] + r[i] * q[j]);
+    P(i, i) = P(i, i) + rq2;
   }
+}
+
+// P ← P + X* M X⁻¹, M moved to the point −r from its origin (Eq. 3 without
+// rotation, ≈ 30 operations): h' = h + m r and, with q = h + m r / 2,
+// I' = I + 2 (r·q) 1 − (q rᵀ + r qᵀ).
+template <typename T>
+SOADYN_SIMD_INLINE void add_shifted(Inertia<T>& P, const Inertia<T>& M, const Vec3T<T>& r) {
+  Sym3T<T> I = M.I;
+  add_shift(I, r, M.h + (T(0.5) * M.m) * r);
+  add_to(P.I, I);
+  P.h = P.h + M.h + M.m * r;
+  P.m = P.m + M.m;
+}
+
+// P ← P + X* B X⁻¹, B moved to the point −r (≈ 25 operations):
+// S' = S + 2 (r·g) 1 − (g rᵀ + r gᵀ),  k' = k + r × g,  g' = g.
+template <typename T>
+SOADYN_SIMD_INLINE void add_shifted(VelocityInertia<T>& P, const VelocityInertia<T>& B,
+                                    const Vec3T<T>& r) {
+  Sym3T<T> S = B.S;
+  add_shift(S, r, B.g);
+  add_to(P.S, S);
+  P.k = P.k + B.k + cross(r, B.g);
+  P.g = P.g + B.g;
+}
+
+// M(k) about O_k in the base's axes: I = R 𝔍(O) Rᵀ, h = R m c (54 operations).
+template <typename T>
+SOADYN_SIMD_INLINE Inertia<T> link_inertia(const LinkConstants<ScalarOf<T>>& L, const Mat3T<T>& R) {
+  Sym3T<T> I_O;
   SOADYN_SIMD_UNROLL
-  for (int r = 0; r < 3; ++r) SOADYN_SIMD_UNROLL
-  for (int c = 0; c < 3; ++c) P.B.m[r][c] = P.B.m[r][c] + X.B.m[r][c];
+  for (int k = 0; k < 6; ++k) I_O.s[k] = T(L.I_O[k]);
+  return {rotate_symmetric(R, I_O), rotate(R, broadcast<T>(L.mc)), T(L.mass)};
 }
 
-// x × e_j and e_j × x for a unit 3-vector e_j: components moved, no products.
+// B(k) of one link (core/inverse_dynamics_derivatives.cpp, velocity_inertia):
+//   B u = V ×* M u − M (V × u) + u ×* M V
+// in closed form (≈ 45 operations): with M V = (k; g),
+//   B = [[S − k̃, 0], [−2 g̃, 0]],  S = W + Wᵀ − (h vᵀ + v hᵀ) + 2 (v·h) 1,  W = ω̃ I.
 template <typename T>
-SOADYN_SIMD_INLINE Vec3T<T> cross_unit(const Vec3T<T>& x, int j) {
-  if (j == 0) return {{T(0), x[2], T(0) - x[1]}};
-  if (j == 1) return {{T(0) - x[2], T(0), x[0]}};
-  return {{x[1], T(0) - x[0], T(0)}};
-}
-
-template <typename T>
-SOADYN_SIMD_INLINE Vec3T<T> unit_cross(int j, const Vec3T<T>& x) {
-  if (j == 0) return {{T(0), T(0) - x[2], x[1]}};
-  if (j == 1) return {{x[2], T(0), T(0) - x[0]}};
-  return {{T(0) - x[1], x[0], T(0)}};
-}
-
-// V × e_k and e_k ×* f for the unit spatial vector e_k (k = 0 … 5).
-template <typename T>
-SOADYN_SIMD_INLINE Vec6T<T> motion_cross_unit(const Vec6T<T>& V, int k) {
-  if (k < 3) return {cross_unit(V.ang, k), cross_unit(V.lin, k)};
-  return {{{T(0), T(0), T(0)}}, cross_unit(V.ang, k - 3)};
-}
-
-template <typename T>
-SOADYN_SIMD_INLINE Vec6T<T> unit_force_cross(int k, const Vec6T<T>& f) {
-  if (k < 3) return {unit_cross(k, f.ang), unit_cross(k, f.lin)};
-  return {unit_cross(k - 3, f.lin), {{T(0), T(0), T(0)}}};
-}
-
-// Column k of a symmetric 6 × 6.
-template <typename T>
-SOADYN_SIMD_INLINE Vec6T<T> column(const Sym6T<T>& P, int k) {
-  if (k < 3)
-    return {{{P.A(0, k), P.A(1, k), P.A(2, k)}}, {{P.B.m[k][0], P.B.m[k][1], P.B.m[k][2]}}};
-  return {{{P.B.m[0][k - 3], P.B.m[1][k - 3], P.B.m[2][k - 3]}},
-          {{P.C(0, k - 3), P.C(1, k - 3), P.C(2, k - 3)}}};
-}
-
-// B(k) of link k alone (core/inverse_dynamics_derivatives.cpp, velocity_inertia):
-//   B e_k = V ×* (M e_k) − M (V × e_k) + e_k ×* h,  h = M V,
-// column by column (≈ 75 operations each).
-template <typename T>
-Dense6T<T> velocity_inertia(const LinkConstants<ScalarOf<T>>& L, const Vec6T<T>& V,
-                            const Vec6T<T>& h) {
-  const Sym6T<T> M = rigid_inertia<T>(L);
-  Dense6T<T> B;
+SOADYN_SIMD_INLINE VelocityInertia<T> velocity_inertia(const Inertia<T>& M, const Vec6T<T>& V,
+                                                       const Vec6T<T>& MV) {
+  Mat3T<T> W;  // column c: ω × I(:, c)
   SOADYN_SIMD_UNROLL
-  for (int k = 0; k < 6; ++k)
-    B.col[k] = force_cross(V, column(M, k)) - rigid_times(L, motion_cross_unit(V, k)) +
-               unit_force_cross(k, h);
+  for (int c = 0; c < 3; ++c) {
+    const Vec3T<T> w = cross(V.ang, Vec3T<T>{{M.I(0, c), M.I(1, c), M.I(2, c)}});
+    SOADYN_SIMD_UNROLL
+    for (int r = 0; r < 3; ++r) W.m[r][c] = w[r];
+  }
+  VelocityInertia<T> B{{}, MV.ang, MV.lin};
+  SOADYN_SIMD_UNROLL
+  for (int r = 0; r < 3; ++r) {
+    SOADYN_SIMD_UNROLL
+    for (int c = r; c < 3; ++c) B.S(r, c) = W.m[r][c] + W.m[c][r];
+  }
+  add_shift(B.S, V.lin, M.h);
   return B;
 }
 
-// Applies fn(frame) with link i's transform φ(k+1, k) in its form.
-template <typename T, typename Fn>
-SOADYN_SIMD_INLINE void with_frame(const LinkConstants<ScalarOf<T>>& L, T* records, Fn&& fn) {
-  if (L.fast)
-    fn(fast_frame(L, fast_record(records, L)));
-  else
-    fn(full_frame(general_record(records, L)));
-}
+// ---- products with the joint columns ---------------------------------------------
 
-// B ← φ B φ* = (φ (φ B)ᵀ)ᵀ: twelve force transforms.
-template <typename Frame, typename T>
-SOADYN_SIMD_INLINE Dense6T<T> dense_to_parent(const Frame& X, const Dense6T<T>& B) {
-  Dense6T<T> Y;
-  for (int k = 0; k < 6; ++k) Y.col[k] = force_to_parent(X, B.col[k]);
-  Y = transposed(Y);
-  for (int k = 0; k < 6; ++k) Y.col[k] = force_to_parent(X, Y.col[k]);
-  return transposed(Y);
-}
+// A fast link's column is J = [z; 0] (revolute) or [0; z] (prismatic): the
+// products below skip its zero half; a general link's columns are full.
+enum class ColumnKind { kAngular, kLinear, kGeneral };
 
-// The joint matrix H*(k) column by column: on a fast link the unit vector
-// e_k with k = 2 (revolute: e_z) or 5 (prismatic: [0; e_z]), whose products
-// below are component picks; on a general link the record's columns.
 template <typename S>
-SOADYN_SIMD_INLINE int fast_axis(const LinkConstants<S>& L) {
-  return L.joint == JointType::kRevolute ? 2 : 5;
+SOADYN_SIMD_INLINE ColumnKind column_kind(const LinkConstants<S>& L) {
+  if (!L.fast) return ColumnKind::kGeneral;
+  return L.joint == JointType::kRevolute ? ColumnKind::kAngular : ColumnKind::kLinear;
 }
 
-// H(k) row r times a force: one component on a fast link.
+// Jᵀ f
 template <typename T>
-SOADYN_SIMD_INLINE T joint_row_times(const LinkConstants<ScalarOf<T>>& L, T* records, int r,
-                                     const Vec6T<T>& f) {
-  if (!L.fast) return dot(general_record(records, L).H[r], f);
-  return component(f, fast_axis(L));
+SOADYN_SIMD_INLINE T joint_dot(ColumnKind kind, const Vec6T<T>& J, const Vec6T<T>& f) {
+  if (kind == ColumnKind::kAngular) return dot(J.ang, f.ang);
+  if (kind == ColumnKind::kLinear) return dot(J.lin, f.lin);
+  return dot(J, f);
 }
 
-// R H*(k) column r (R symmetric), B H*(k) and Bᵀ H*(k) column r.
+// V × J = [ω × J_ω; v × J_ω + ω × J_v]
 template <typename T>
-SOADYN_SIMD_INLINE Vec6T<T> times_joint_column(const Sym6T<T>& R,
-                                               const LinkConstants<ScalarOf<T>>& L, T* records,
-                                               int r) {
-  if (!L.fast) return R * general_record(records, L).H[r];
-  return column(R, fast_axis(L));
+SOADYN_SIMD_INLINE Vec6T<T> cross_joint(ColumnKind kind, const Vec6T<T>& V, const Vec6T<T>& J) {
+  if (kind == ColumnKind::kAngular) return {cross(V.ang, J.ang), cross(V.lin, J.ang)};
+  if (kind == ColumnKind::kLinear) return {{{T(0), T(0), T(0)}}, cross(V.ang, J.lin)};
+  return motion_cross(V, J);
 }
 
+// J ×* f = [J_ω × N + J_v × F; J_ω × F]
 template <typename T>
-SOADYN_SIMD_INLINE Vec6T<T> times_joint_column(const Dense6T<T>& B,
-                                               const LinkConstants<ScalarOf<T>>& L, T* records,
-                                               int r) {
-  if (!L.fast) return B * general_record(records, L).H[r];
-  return B.col[fast_axis(L)];
+SOADYN_SIMD_INLINE Vec6T<T> joint_cross_force(ColumnKind kind, const Vec6T<T>& J,
+                                              const Vec6T<T>& f) {
+  if (kind == ColumnKind::kAngular) return {cross(J.ang, f.ang), cross(J.ang, f.lin)};
+  if (kind == ColumnKind::kLinear) return {cross(J.lin, f.lin), {{T(0), T(0), T(0)}}};
+  return force_cross(J, f);
 }
 
+// M J
 template <typename T>
-SOADYN_SIMD_INLINE Vec6T<T> transpose_times_joint_column(const Dense6T<T>& B,
-                                                         const LinkConstants<ScalarOf<T>>& L,
-                                                         T* records, int r) {
-  if (!L.fast) return transpose_times(B, general_record(records, L).H[r]);
-  const int k = fast_axis(L);
-  return {{{component(B.col[0], k), component(B.col[1], k), component(B.col[2], k)}},
-          {{component(B.col[3], k), component(B.col[4], k), component(B.col[5], k)}}};
+SOADYN_SIMD_INLINE Vec6T<T> times_joint(ColumnKind kind, const Inertia<T>& M, const Vec6T<T>& J) {
+  if (kind == ColumnKind::kAngular) return {M.I * J.ang, cross(J.ang, M.h)};
+  if (kind == ColumnKind::kLinear) return {cross(M.h, J.lin), M.m * J.lin};
+  return M * J;
 }
 
-// V × H*(k) column r and H*(k) column r ×* f.
+// B J (B annihilates pure translations) and the angular part of Bᵀ J
 template <typename T>
-SOADYN_SIMD_INLINE Vec6T<T> cross_joint_column(const Vec6T<T>& V,
-                                               const LinkConstants<ScalarOf<T>>& L, T* records,
-                                               int r) {
-  if (!L.fast) return motion_cross(V, general_record(records, L).H[r]);
-  return motion_cross_unit(V, fast_axis(L));
-}
-
-template <typename T>
-SOADYN_SIMD_INLINE Vec6T<T> joint_column_force_cross(const LinkConstants<ScalarOf<T>>& L,
-                                                     T* records, int r, const Vec6T<T>& f) {
-  if (!L.fast) return force_cross(general_record(records, L).H[r], f);
-  return unit_force_cross(fast_axis(L), f);
+SOADYN_SIMD_INLINE Vec6T<T> times_joint(ColumnKind kind, const VelocityInertia<T>& B,
+                                        const Vec6T<T>& J) {
+  if (kind == ColumnKind::kLinear) return zero_motion<T>();
+  return B * J;
 }
 
 template <typename T>
-SOADYN_SIMD_INLINE Vec6T<T>& own_force(const LinkConstants<ScalarOf<T>>& L, T* records) {
-  return L.fast ? fast_record(records, L).f : general_record(records, L).f;
+SOADYN_SIMD_INLINE Vec3T<T> transpose_times_joint(ColumnKind kind, const VelocityInertia<T>& B,
+                                                  const Vec6T<T>& J) {
+  if (kind == ColumnKind::kAngular) return B.S * J.ang + cross(B.k, J.ang);
+  if (kind == ColumnKind::kLinear) return T(2) * cross(B.g, J.lin);
+  return transpose_times(B, J);
 }
 
 // One block of W states; always returns −1.
@@ -302,114 +348,123 @@ int rnea_deriv_block(const KernelModel<ScalarOf<T>>& model, T* records, T* deriv
   const Vec3T<T> g = broadcast<T>(model.gravity);
   const Vec6T<T> base_acceleration{{{T(0), T(0), T(0)}},
                                    {{T(0) - g[0], T(0) - g[1], T(0) - g[2]}}};  // A(n+1) = −g
+  const BasePose<T> base_pose{{{{T(1), T(0), T(0)}, {T(0), T(1), T(0)}, {T(0), T(0), T(1)}}},
+                              {{T(0), T(0), T(0)}}};
 
   // base-to-tip (paper: k = n … 1)
   for (int i = 0; i < n; ++i) {
     const LinkConstants<S>& L = model.links[i];
-    if (L.fast)
-      fast_frame_step(L, fast_record(records, L), load_row<T>(io.in[0], L.iq));
-    else
-      general_frame_step<T>(L, general_record(records, L), io, nullptr);
+    const ColumnKind kind = column_kind(L);
     const int p = parent_of(i);
+    const DerivLinkRecord<T>* dp = p >= 0 ? &deriv_link(deriv, p, model.links[p]) : nullptr;
     DerivLinkRecord<T>& d = deriv_link(deriv, i, L);
-    // V⁺(k) = φ*(k+1, k) V(k+1),  A⁺(k) = φ*(k+1, k) A(k+1);  V(n+1) = 0
-    const Vec6T<T> V_plus =
-        p >= 0 ? motion_to_child(L, records, deriv_link(deriv, p, model.links[p]).V)
-               : zero_motion<T>();
-    const Vec6T<T> A_plus = motion_to_child(
-        L, records, p >= 0 ? deriv_link(deriv, p, model.links[p]).A : base_acceleration);
-    Vec6T<T> dV = zero_motion<T>(), dA = zero_motion<T>();
-    if (L.fast) {
-      const int k = fast_axis(L);
-      (k < 3 ? dV.ang : dV.lin)[k % 3] = load_row<T>(io.in[1], L.iv);
-      (k < 3 ? dA.ang : dA.lin)[k % 3] = load_row<T>(io.in[2], L.iv);
-    } else {
-      for (int r = 0; r < L.nv; ++r) {
-        const Vec6T<T>& h = general_record(records, L).H[r];
-        dV = dV + scaled(load_row<T>(io.in[1], L.iv + r), h);
-        dA = dA + scaled(load_row<T>(io.in[2], L.iv + r), h);
-      }
-    }
-    // Eq. 17a: V(k) = V⁺ + H* β;  A(k) = A⁺ + H* β̇ + V(k) × H* β
-    d.V = V_plus + dV;
-    d.A = A_plus + dA + motion_cross(d.V, dV);
-    // link k's own f(k) = M A + V ×* M V, R(k) = M(k), B(k)
-    const Vec6T<T> h = rigid_times(L, d.V);
-    own_force(L, records) = rigid_times(L, d.A) + force_cross(d.V, h);
-    d.R = rigid_inertia<T>(L);
-    d.B = velocity_inertia(L, d.V, h);
     DerivJointColumns<T>* cols = deriv_columns(deriv, i, L);
-    for (int r = 0; r < L.nv; ++r) {
-      // Ḣ = V⁺ × H*,  Ḧ = A⁺ × H* + V⁺ × Ḣ,  Γ = Ḣ + V(k) × H*
-      cols[r].H_dot = cross_joint_column(V_plus, L, records, r);
-      cols[r].H_ddot =
-          cross_joint_column(A_plus, L, records, r) + motion_cross(V_plus, cols[r].H_dot);
-      cols[r].Gamma = cols[r].H_dot + cross_joint_column(d.V, L, records, r);
+    // X(k), the offset r of O_k from O_{k+1} and J(k) = R(k) H*(k)
+    Vec3T<T> r;
+    if (L.fast) {
+      FastRecord<T>& rec = fast_record(records, L);
+      fast_frame_step(L, rec, load_row<T>(io.in[0], L.iq));
+      fast_pose(dp ? dp->X : base_pose, L, rec, d.X, r);
+      const Vec3T<T> z{{d.X.R.m[0][2], d.X.R.m[1][2], d.X.R.m[2][2]}};
+      const Vec3T<T> zero{{T(0), T(0), T(0)}};
+      cols[0].J = kind == ColumnKind::kAngular ? Vec6T<T>{z, zero} : Vec6T<T>{zero, z};
+    } else {
+      GeneralRecord<T>& rec = general_record(records, L);
+      general_frame_step<T>(L, rec, io, nullptr);
+      general_pose(dp ? dp->X : base_pose, rec, d.X, r);
+      for (int c = 0; c < L.nv; ++c)
+        cols[c].J = {rotate(d.X.R, rec.H[c].ang), rotate(d.X.R, rec.H[c].lin)};
     }
+    // V⁺, A⁺: the parent's motion at O_k;  V(n+1) = 0, A(n+1) = [0; −g]
+    const Vec6T<T> V_plus = dp ? shift_motion(dp->V, r) : zero_motion<T>();
+    const Vec6T<T> A_plus = shift_motion(dp ? dp->A : base_acceleration, r);
+    // Ḣ = V⁺ × J,  Ḧ = A⁺ × J + V⁺ × Ḣ;  Eq. 17a: V = V⁺ + J β,
+    // A = A⁺ + J β̇ + V × J β = A⁺ + Σ (J β̇ + Ḣ β)  (since (J β) × (J β) = 0)
+    Vec6T<T> dV = zero_motion<T>(), dA = zero_motion<T>();
+    for (int c = 0; c < L.nv; ++c) {
+      DerivJointColumns<T>& col = cols[c];
+      col.H_dot = cross_joint(kind, V_plus, col.J);
+      col.H_ddot = cross_joint(kind, A_plus, col.J) + motion_cross(V_plus, col.H_dot);
+      const T beta = load_row<T>(io.in[1], L.iv + c);
+      dV = dV + scaled(beta, col.J);
+      dA = dA + scaled(load_row<T>(io.in[2], L.iv + c), col.J) + scaled(beta, col.H_dot);
+    }
+    d.V = V_plus + dV;
+    d.A = A_plus + dA;
+    // Γ = Ḣ + V × J = 2 Ḣ + (J β) × J, the last term 0 for one DOF
+    for (int c = 0; c < L.nv; ++c) {
+      cols[c].Gamma = cols[c].H_dot + cols[c].H_dot;
+      if (!L.fast) cols[c].Gamma = cols[c].Gamma + motion_cross(dV, cols[c].J);
+    }
+    // link k's own M(k), f(k) = M A + V ×* M V and B(k)
+    d.R = link_inertia(L, d.X.R);
+    const Vec6T<T> MV = d.R * d.V;
+    d.f = d.R * d.A + force_cross(d.V, MV);
+    d.B = velocity_inertia(d.R, d.V, MV);
   }
 
   // tip-to-base (paper: k = 1 … n): at link b its outboard links are folded
   // into f(b), R(b), B(b).
   for (int b = n - 1; b >= 0; --b) {
     const LinkConstants<S>& Lb = model.links[b];
+    const ColumnKind kind = column_kind(Lb);
     const int ib = Lb.iv, rb = Lb.nv;
     DerivLinkRecord<T>& d = deriv_link(deriv, b, Lb);
     const DerivJointColumns<T>* cols = deriv_columns(deriv, b, Lb);
-    const Vec6T<T> f = own_force(Lb, records);
-    Vec6T<T> Y_M[6], Y_B[6], Y_q[6], Y_v[6];
+    Vec6T<T> Y_M[6], Y_q[6], Y_v[6];
+    Vec3T<T> Y_B[6];  // Bᵀ J has no linear part
     for (int c = 0; c < rb; ++c) {
-      // Eq. 17b: T(k) = H(k) f(k) + armature β̇
+      const Vec6T<T>& J = cols[c].J;
+      // Eq. 17b: T(k) = H(k) f(k) + armature β̇ = J(k)ᵀ f(k) + armature β̇
       if (with_tau)
-        store_row<T>(
-            tau_out, ib + c,
-            joint_row_times(Lb, records, c, f) + T(Lb.armature[c]) * load_row<T>(io.in[2], ib + c));
-      Y_M[c] = times_joint_column(d.R, Lb, records, c);
-      Y_B[c] = transpose_times_joint_column(d.B, Lb, records, c);
+        store_row<T>(tau_out, ib + c,
+                     joint_dot(kind, J, d.f) + T(Lb.armature[c]) * load_row<T>(io.in[2], ib + c));
+      Y_M[c] = times_joint(kind, d.R, J);
+      Y_B[c] = transpose_times_joint(kind, d.B, J);
       Y_q[c] = d.R * cols[c].H_ddot + d.B * cols[c].H_dot;
-      Y_v[c] = d.R * cols[c].Gamma + times_joint_column(d.B, Lb, records, c);
+      Y_v[c] = d.R * cols[c].Gamma + times_joint(kind, d.B, J);
     }
     for (int c = 0; c < rb; ++c) {
       for (int r = 0; r < rb; ++r) {
-        store_row<T>(dq_out, (ib + r) * nv + ib + c, joint_row_times(Lb, records, r, Y_q[c]));
-        store_row<T>(dv_out, (ib + r) * nv + ib + c, joint_row_times(Lb, records, r, Y_v[c]));
+        store_row<T>(dq_out, (ib + r) * nv + ib + c, joint_dot(kind, cols[r].J, Y_q[c]));
+        store_row<T>(dv_out, (ib + r) * nv + ib + c, joint_dot(kind, cols[r].J, Y_v[c]));
         // Eq. 28: 𝔐(b, b) = H R H* + armature (the upper triangle, mirrored)
         if (with_mass && r <= c) {
-          T m = joint_row_times(Lb, records, r, Y_M[c]);
+          T m = joint_dot(kind, cols[r].J, Y_M[c]);
           if (r == c) m = m + T(Lb.armature[r]);
           store_row<T>(mass_out, (ib + r) * nv + ib + c, m);
           if (r != c) store_row<T>(mass_out, (ib + c) * nv + ib + r, m);
         }
       }
-      // rows inboard of b also see f(b) turned by the twist H*(b) δ
-      Y_q[c] = Y_q[c] + joint_column_force_cross(Lb, records, c, f);
+      // rows inboard of b also see f(b) turned by the twist J(b) δ
+      Y_q[c] = Y_q[c] + joint_cross_force(kind, cols[c].J, d.f);
     }
-    // towards the base: φ(a, b) one link at a time
-    for (int l = b, a = parent_of(b); a >= 0; l = a, a = parent_of(a)) {
-      with_frame(model.links[l], records, [&](const auto& X) {
-        for (int c = 0; c < rb; ++c) {
-          Y_M[c] = force_to_parent(X, Y_M[c]);
-          Y_B[c] = force_to_parent(X, Y_B[c]);
-          Y_q[c] = force_to_parent(X, Y_q[c]);
-          Y_v[c] = force_to_parent(X, Y_v[c]);
-        }
-      });
+    // every joint a inboard of b: the three force blocks moved from O_b to
+    // O_a (Bᵀ J is a pure moment), then one dot product per entry
+    for (int a = parent_of(b); a >= 0; a = parent_of(a)) {
       const LinkConstants<S>& La = model.links[a];
+      const ColumnKind kind_a = column_kind(La);
       const DerivJointColumns<T>* cols_a = deriv_columns(deriv, a, La);
-      for (int r = 0; r < La.nv; ++r) {
-        const int row = La.iv + r;
-        for (int c = 0; c < rb; ++c) {
-          const int col = ib + c;
+      const Vec3T<T> r_ab = d.X.p - deriv_link(deriv, a, La).X.p;
+      for (int c = 0; c < rb; ++c) {
+        const Vec6T<T> M_c = shift_force(Y_M[c], r_ab);
+        const Vec6T<T> q_c = shift_force(Y_q[c], r_ab);
+        const Vec6T<T> v_c = shift_force(Y_v[c], r_ab);
+        const int col = ib + c;
+        for (int r = 0; r < La.nv; ++r) {
+          const DerivJointColumns<T>& ca = cols_a[r];
+          const int row = La.iv + r;
           // joint a inboard of the moved joint b
-          store_row<T>(dq_out, row * nv + col, joint_row_times(La, records, r, Y_q[c]));
-          store_row<T>(dv_out, row * nv + col, joint_row_times(La, records, r, Y_v[c]));
+          store_row<T>(dq_out, row * nv + col, joint_dot(kind_a, ca.J, q_c));
+          store_row<T>(dv_out, row * nv + col, joint_dot(kind_a, ca.J, v_c));
           // joint b outboard of the moved joint a
-          store_row<T>(dq_out, col * nv + row,
-                       dot(Y_M[c], cols_a[r].H_ddot) + dot(Y_B[c], cols_a[r].H_dot));
-          store_row<T>(dv_out, col * nv + row,
-                       dot(Y_M[c], cols_a[r].Gamma) + joint_row_times(La, records, r, Y_B[c]));
+          store_row<T>(dq_out, col * nv + row, dot(M_c, ca.H_ddot) + dot(Y_B[c], ca.H_dot.ang));
+          store_row<T>(
+              dv_out, col * nv + row,
+              dot(M_c, ca.Gamma) + (kind_a == ColumnKind::kLinear ? T(0) : dot(Y_B[c], ca.J.ang)));
           // Eq. 28: 𝔐(a, b) = H(a) φ(a, b) R(b) H*(b) = 𝔐*(b, a)
           if (with_mass) {
-            const T m = joint_row_times(La, records, r, Y_M[c]);
+            const T m = joint_dot(kind_a, ca.J, M_c);
             store_row<T>(mass_out, row * nv + col, m);
             store_row<T>(mass_out, col * nv + row, m);
           }
@@ -418,17 +473,13 @@ int rnea_deriv_block(const KernelModel<ScalarOf<T>>& model, T* records, T* deriv
     }
     const int p = parent_of(b);
     if (p >= 0) {
-      // Eq. 17b, 25: f(k+1) += φ f(k),  R(k+1) += φ R(k) φ*,  B(k+1) += φ B(k) φ*
+      // Eq. 17b, 25: f(k+1) += φ f(k), R(k+1) += φ R(k) φ*, B(k+1) += φ B(k) φ*,
+      // φ a shift alone (one set of axes)
       DerivLinkRecord<T>& dp = deriv_link(deriv, p, model.links[p]);
-      with_frame(Lb, records, [&](const auto& X) {
-        own_force(model.links[p], records) =
-            own_force(model.links[p], records) + force_to_parent(X, f);
-        Sym6T<T> R = d.R;
-        inertia_to_parent(X, R);
-        add_to(dp.R, R);
-        const Dense6T<T> B = dense_to_parent(X, d.B);
-        for (int k = 0; k < 6; ++k) dp.B.col[k] = dp.B.col[k] + B.col[k];
-      });
+      const Vec3T<T> r = d.X.p - dp.X.p;
+      dp.f = dp.f + shift_force(d.f, r);
+      add_shifted(dp.R, d.R, r);
+      add_shifted(dp.B, d.B, r);
     }
   }
   return -1;
