@@ -17,9 +17,10 @@
 // and link k's own M(k), f(k) = M A + V ×* M V and B(k);
 // tip-to-base (paper: k = 1 … n): T(k) = J(k)ᵀ f(k) (Eq. 17b), then per joint b
 // the blocks R J, Bᵀ J, R Ḧ + B Ḣ (+ J ×* f) and R Γ + B J give the rows and
-// columns of joint b against every joint a inboard of it, one shift by
-// O_b − O_a and one dot product each; f(k), R(k) (Eq. 25) and B(k) are
-// shifted by r(k) and added into the parent's.
+// columns of joint b against every joint a inboard of it: with J(a) moved to
+// O_b and R J moved to O_a (one shift each by O_b − O_a), one dot product per
+// entry; f(k), R(k) (Eq. 25) and B(k) are shifted by r(k) and added into the
+// parent's.
 //
 // B(k) = V ×* M − M V× + (M V)⊼ annihilates pure translations: it is
 // [[S − k̃, 0], [−2 g̃, 0]] with (k; g) = M V and S symmetric (12 numbers,
@@ -28,8 +29,9 @@
 //
 // The universal joint (whose H*(k) varies with θ) is not handled: the public
 // call refuses such models (simd/batch_derivatives.hpp). Cost: O(n) 3 × 3
-// work per link and three force shifts and five dot products per pair of
-// joints; measured in instructions per Panda state in docs/derivatives.md.
+// work per link and, per pair of joints, two shifts and five dot products
+// (half of them 3-vector ones on the fast path); measured in instructions per
+// Panda state in docs/derivatives.md.
 //
 // Arguments: in θ (nq rows), β (nv), β̇ (nv); out T (nv rows), ∂T/∂θ and
 // ∂T/∂β (nv² rows each, row r · nv + c holds ∂T(r)/∂x(c)), and 𝔐 (nv² rows);
@@ -439,32 +441,50 @@ int rnea_deriv_block(const KernelModel<ScalarOf<T>>& model, T* records, T* deriv
       // rows inboard of b also see f(b) turned by the twist J(b) δ
       Y_q[c] = Y_q[c] + joint_cross_force(kind, cols[c].J, d.f);
     }
-    // every joint a inboard of b: the three force blocks moved from O_b to
-    // O_a (Bᵀ J is a pure moment), then one dot product per entry
+    // every joint a inboard of b, with r = O_b − O_a: J(a) moved to O_b
+    // (J(a)ᵀ X* Y = (X⁻¹ J(a))ᵀ Y) for the entries of rows a, R(b) J(b) moved
+    // to O_a for those of rows b (Bᵀ J is a pure moment); one dot product each
     for (int a = parent_of(b); a >= 0; a = parent_of(a)) {
       const LinkConstants<S>& La = model.links[a];
-      const ColumnKind kind_a = column_kind(La);
       const DerivJointColumns<T>* cols_a = deriv_columns(deriv, a, La);
       const Vec3T<T> r_ab = d.X.p - deriv_link(deriv, a, La).X.p;
-      for (int c = 0; c < rb; ++c) {
-        const Vec6T<T> M_c = shift_force(Y_M[c], r_ab);
-        const Vec6T<T> q_c = shift_force(Y_q[c], r_ab);
-        const Vec6T<T> v_c = shift_force(Y_v[c], r_ab);
-        const int col = ib + c;
-        for (int r = 0; r < La.nv; ++r) {
-          const DerivJointColumns<T>& ca = cols_a[r];
-          const int row = La.iv + r;
-          // joint a inboard of the moved joint b
-          store_row<T>(dq_out, row * nv + col, joint_dot(kind_a, ca.J, q_c));
-          store_row<T>(dv_out, row * nv + col, joint_dot(kind_a, ca.J, v_c));
-          // joint b outboard of the moved joint a
+      if (column_kind(La) == ColumnKind::kAngular) {
+        // the fast path, a revolute: J(a) = [z; 0] moved to O_b is [z; z × r]
+        const DerivJointColumns<T>& ca = cols_a[0];
+        const Vec3T<T>& z = ca.J.ang;
+        const Vec3T<T> w = cross(z, r_ab);
+        const int row = La.iv;
+        for (int c = 0; c < rb; ++c) {
+          const int col = ib + c;
+          store_row<T>(dq_out, row * nv + col, dot(z, Y_q[c].ang) + dot(w, Y_q[c].lin));
+          store_row<T>(dv_out, row * nv + col, dot(z, Y_v[c].ang) + dot(w, Y_v[c].lin));
+          const Vec6T<T> M_c = shift_force(Y_M[c], r_ab);
           store_row<T>(dq_out, col * nv + row, dot(M_c, ca.H_ddot) + dot(Y_B[c], ca.H_dot.ang));
-          store_row<T>(
-              dv_out, col * nv + row,
-              dot(M_c, ca.Gamma) + (kind_a == ColumnKind::kLinear ? T(0) : dot(Y_B[c], ca.J.ang)));
+          store_row<T>(dv_out, col * nv + row, dot(M_c, ca.Gamma) + dot(Y_B[c], z));
+          if (with_mass) {
+            const T m = dot(z, M_c.ang);
+            store_row<T>(mass_out, row * nv + col, m);
+            store_row<T>(mass_out, col * nv + row, m);
+          }
+        }
+        continue;
+      }
+      for (int r = 0; r < La.nv; ++r) {
+        const DerivJointColumns<T>& ca = cols_a[r];
+        const Vec6T<T> J_ab = shift_motion(ca.J, r_ab);
+        const int row = La.iv + r;
+        for (int c = 0; c < rb; ++c) {
+          const int col = ib + c;
+          // joint a inboard of the moved joint b
+          store_row<T>(dq_out, row * nv + col, dot(J_ab, Y_q[c]));
+          store_row<T>(dv_out, row * nv + col, dot(J_ab, Y_v[c]));
+          // joint b outboard of the moved joint a
+          const Vec6T<T> M_c = shift_force(Y_M[c], r_ab);
+          store_row<T>(dq_out, col * nv + row, dot(M_c, ca.H_ddot) + dot(Y_B[c], ca.H_dot.ang));
+          store_row<T>(dv_out, col * nv + row, dot(M_c, ca.Gamma) + dot(Y_B[c], ca.J.ang));
           // Eq. 28: 𝔐(a, b) = H(a) φ(a, b) R(b) H*(b) = 𝔐*(b, a)
           if (with_mass) {
-            const T m = joint_dot(kind_a, ca.J, M_c);
+            const T m = dot(J_ab, Y_M[c]);
             store_row<T>(mass_out, row * nv + col, m);
             store_row<T>(mass_out, col * nv + row, m);
           }
