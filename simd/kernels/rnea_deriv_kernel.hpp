@@ -254,8 +254,8 @@ SOADYN_SIMD_INLINE Inertia<T> link_inertia(const LinkConstants<ScalarOf<T>>& L, 
 // in closed form (≈ 45 operations): with M V = (k; g),
 //   B = [[S − k̃, 0], [−2 g̃, 0]],  S = W + Wᵀ − (h vᵀ + v hᵀ) + 2 (v·h) 1,  W = ω̃ I.
 template <typename T>
-SOADYN_SIMD_INLINE VelocityInertia<T> velocity_inertia(const Inertia<T>& M, const Vec6T<T>& V,
-                                                       const Vec6T<T>& MV) {
+SOADYN_SIMD_INLINE void velocity_inertia(const Inertia<T>& M, const Vec6T<T>& V, const Vec6T<T>& MV,
+                                         VelocityInertia<T>& B) {
   Mat3T<T> W;  // column c: ω × I(:, c)
   SOADYN_SIMD_UNROLL
   for (int c = 0; c < 3; ++c) {
@@ -263,14 +263,16 @@ SOADYN_SIMD_INLINE VelocityInertia<T> velocity_inertia(const Inertia<T>& M, cons
     SOADYN_SIMD_UNROLL
     for (int r = 0; r < 3; ++r) W.m[r][c] = w[r];
   }
-  VelocityInertia<T> B{{}, MV.ang, MV.lin};
+  Sym3T<T> S;
   SOADYN_SIMD_UNROLL
   for (int r = 0; r < 3; ++r) {
     SOADYN_SIMD_UNROLL
-    for (int c = r; c < 3; ++c) B.S(r, c) = W.m[r][c] + W.m[c][r];
+    for (int c = r; c < 3; ++c) S(r, c) = W.m[r][c] + W.m[c][r];
   }
-  add_shift(B.S, V.lin, M.h);
-  return B;
+  add_shift(S, V.lin, M.h);
+  B.S = S;
+  B.k = MV.ang;
+  B.g = MV.lin;
 }
 
 // ---- products with the joint columns ---------------------------------------------
@@ -402,7 +404,7 @@ int rnea_deriv_block(const KernelModel<ScalarOf<T>>& model, T* records, T* deriv
     d.R = link_inertia(L, d.X.R);
     const Vec6T<T> MV = d.R * d.V;
     d.f = d.R * d.A + force_cross(d.V, MV);
-    d.B = velocity_inertia(d.R, d.V, MV);
+    velocity_inertia(d.R, d.V, MV, d.B);
   }
 
   // tip-to-base (paper: k = 1 … n): at link b its outboard links are folded
