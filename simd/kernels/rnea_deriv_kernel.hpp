@@ -270,9 +270,15 @@ SOADYN_SIMD_INLINE void velocity_inertia(const Inertia<T>& M, const Vec6T<T>& V,
     for (int c = r; c < 3; ++c) S(r, c) = W.m[r][c] + W.m[c][r];
   }
   add_shift(S, V.lin, M.h);
-  B.S = S;
-  B.k = MV.ang;
-  B.g = MV.lin;
+  // lane by lane: GCC (12) compiled the aggregate copies into 16-byte pieces
+  // through the stack, ≈ 0.1 k instructions a Panda state
+  SOADYN_SIMD_UNROLL
+  for (int k = 0; k < 6; ++k) B.S.s[k] = S.s[k];
+  SOADYN_SIMD_UNROLL
+  for (int k = 0; k < 3; ++k) {
+    B.k[k] = MV.ang[k];
+    B.g[k] = MV.lin[k];
+  }
 }
 
 // ---- products with the joint columns ---------------------------------------------
