@@ -4,10 +4,11 @@
 // Carpentier and Mansard do in the world frame, RSS 2018), each link's taken
 // about its own origin O_k: moving a quantity between links is then a shift
 // by their offset (one cross product, no rotation), composite inertias add
-// after that shift, and the O(n²) part is 6-vector dot products. The origins
-// stay at the links so that no product cancels digits against a lever arm to a
-// far origin. Gravity is the base acceleration A(n+1) = [0; −g]. Storage index
-// i = paper k = n − i; r(k) = O_k − O_{k+1}, in the base's axes.
+// after that shift, and the O(n²) part is two shifts and 6-vector dot products
+// per pair of joints. The origins stay at the links so that no product cancels
+// digits against a lever arm to a far origin. Gravity is the base acceleration
+// A(n+1) = [0; −g]. Storage index i = paper k = n − i; r(k) = O_k − O_{k+1},
+// in the base's axes.
 //
 // base-to-tip (paper: k = n … 1), per link its rotation R(k) = R(k+1) R(k+1, k),
 // the joint columns J(k) = R(k) H*(k), V⁺ = [ω; v + ω × r] of V(k+1), A⁺ of A(k+1), and
