@@ -41,6 +41,8 @@
 // per-link derivative records. Always returns −1 (divides by nothing).
 #pragma once
 
+#include <type_traits>
+
 #include "simd/kernels/driver.hpp"
 #include "simd/kernels/link_kernel.hpp"
 #include "simd/kernels/rnea_deriv_slots.hpp"
@@ -294,6 +296,21 @@ SOADYN_SIMD_INLINE ColumnKind column_kind(const LinkConstants<S>& L) {
   return L.joint == JointType::kRevolute ? ColumnKind::kAngular : ColumnKind::kLinear;
 }
 
+// fn(kind) with the link's ColumnKind as a compile-time constant, so that the
+// fast path's products and its one-DOF loops fold.
+template <typename S, typename Fn>
+SOADYN_SIMD_INLINE void with_column_kind(const LinkConstants<S>& L, Fn&& fn) {
+  switch (column_kind(L)) {
+    case ColumnKind::kAngular:
+      fn(std::integral_constant<ColumnKind, ColumnKind::kAngular>{});
+      break;
+    case ColumnKind::kLinear: fn(std::integral_constant<ColumnKind, ColumnKind::kLinear>{}); break;
+    case ColumnKind::kGeneral:
+      fn(std::integral_constant<ColumnKind, ColumnKind::kGeneral>{});
+      break;
+  }
+}
+
 // Jᵀ f
 template <typename T>
 SOADYN_SIMD_INLINE T joint_dot(ColumnKind kind, const Vec6T<T>& J, const Vec6T<T>& f) {
@@ -363,154 +380,158 @@ int rnea_deriv_block(const KernelModel<ScalarOf<T>>& model, T* records, T* deriv
                               {{T(0), T(0), T(0)}}};
 
   // base-to-tip (paper: k = n … 1)
-  for (int i = 0; i < n; ++i) {
-    const LinkConstants<S>& L = model.links[i];
-    const ColumnKind kind = column_kind(L);
-    const int p = parent_of(i);
-    const DerivLinkRecord<T>* dp = p >= 0 ? &deriv_link(deriv, p, model.links[p]) : nullptr;
-    DerivLinkRecord<T>& d = deriv_link(deriv, i, L);
-    DerivJointColumns<T>* cols = deriv_columns(deriv, i, L);
-    // X(k), the offset r of O_k from O_{k+1} and J(k) = R(k) H*(k)
-    Vec3T<T> r;
-    if (L.fast) {
-      FastRecord<T>& rec = fast_record(records, L);
-      fast_frame_step(L, rec, load_row<T>(io.in[0], L.iq));
-      fast_pose(dp ? dp->X : base_pose, L, rec, d.X, r);
-      const Vec3T<T> z{{d.X.R.m[0][2], d.X.R.m[1][2], d.X.R.m[2][2]}};
-      const Vec3T<T> zero{{T(0), T(0), T(0)}};
-      cols[0].J = kind == ColumnKind::kAngular ? Vec6T<T>{z, zero} : Vec6T<T>{zero, z};
-    } else {
-      GeneralRecord<T>& rec = general_record(records, L);
-      general_frame_step<T>(L, rec, io, nullptr);
-      general_pose(dp ? dp->X : base_pose, rec, d.X, r);
-      for (int c = 0; c < L.nv; ++c)
-        cols[c].J = {rotate(d.X.R, rec.H[c].ang), rotate(d.X.R, rec.H[c].lin)};
-    }
-    // V⁺, A⁺: the parent's motion at O_k;  V(n+1) = 0, A(n+1) = [0; −g]
-    const Vec6T<T> V_plus = dp ? shift_motion(dp->V, r) : zero_motion<T>();
-    const Vec6T<T> A_plus = shift_motion(dp ? dp->A : base_acceleration, r);
-    // Ḣ = V⁺ × J,  Ḧ = A⁺ × J + V⁺ × Ḣ;  Eq. 17a: V = V⁺ + J β,
-    // A = A⁺ + J β̇ + V × J β = A⁺ + Σ (J β̇ + Ḣ β)  (since (J β) × (J β) = 0)
-    Vec6T<T> dV = zero_motion<T>(), dA = zero_motion<T>();
-    for (int c = 0; c < L.nv; ++c) {
-      DerivJointColumns<T>& col = cols[c];
-      col.H_dot = cross_joint(kind, V_plus, col.J);
-      col.H_ddot = cross_joint(kind, A_plus, col.J) + motion_cross(V_plus, col.H_dot);
-      const T beta = load_row<T>(io.in[1], L.iv + c);
-      dV = dV + scaled(beta, col.J);
-      dA = dA + scaled(load_row<T>(io.in[2], L.iv + c), col.J) + scaled(beta, col.H_dot);
-    }
-    d.V = V_plus + dV;
-    d.A = A_plus + dA;
-    // Γ = Ḣ + V × J = 2 Ḣ + (J β) × J, the last term 0 for one DOF
-    for (int c = 0; c < L.nv; ++c) {
-      cols[c].Gamma = cols[c].H_dot + cols[c].H_dot;
-      if (!L.fast) cols[c].Gamma = cols[c].Gamma + motion_cross(dV, cols[c].J);
-    }
-    // link k's own M(k), f(k) = M A + V ×* M V and B(k)
-    d.R = link_inertia(L, d.X.R);
-    const Vec6T<T> MV = d.R * d.V;
-    d.f = d.R * d.A + force_cross(d.V, MV);
-    velocity_inertia(d.R, d.V, MV, d.B);
-  }
+  for (int i = 0; i < n; ++i)
+    with_column_kind(model.links[i], [&](auto kind_constant) {
+      constexpr ColumnKind kind = decltype(kind_constant)::value;
+      const LinkConstants<S>& L = model.links[i];
+      const int r_v = kind == ColumnKind::kGeneral ? L.nv : 1;
+      const int p = parent_of(i);
+      const DerivLinkRecord<T>* dp = p >= 0 ? &deriv_link(deriv, p, model.links[p]) : nullptr;
+      DerivLinkRecord<T>& d = deriv_link(deriv, i, L);
+      DerivJointColumns<T>* cols = deriv_columns(deriv, i, L);
+      // X(k), the offset r of O_k from O_{k+1} and J(k) = R(k) H*(k)
+      Vec3T<T> r;
+      if constexpr (kind != ColumnKind::kGeneral) {
+        FastRecord<T>& rec = fast_record(records, L);
+        fast_frame_step(L, rec, load_row<T>(io.in[0], L.iq));
+        fast_pose(dp ? dp->X : base_pose, L, rec, d.X, r);
+        const Vec3T<T> z{{d.X.R.m[0][2], d.X.R.m[1][2], d.X.R.m[2][2]}};
+        const Vec3T<T> zero{{T(0), T(0), T(0)}};
+        cols[0].J = kind == ColumnKind::kAngular ? Vec6T<T>{z, zero} : Vec6T<T>{zero, z};
+      } else {
+        GeneralRecord<T>& rec = general_record(records, L);
+        general_frame_step<T>(L, rec, io, nullptr);
+        general_pose(dp ? dp->X : base_pose, rec, d.X, r);
+        for (int c = 0; c < r_v; ++c)
+          cols[c].J = {rotate(d.X.R, rec.H[c].ang), rotate(d.X.R, rec.H[c].lin)};
+      }
+      // V⁺, A⁺: the parent's motion at O_k;  V(n+1) = 0, A(n+1) = [0; −g]
+      const Vec6T<T> V_plus = dp ? shift_motion(dp->V, r) : zero_motion<T>();
+      const Vec6T<T> A_plus = shift_motion(dp ? dp->A : base_acceleration, r);
+      // Ḣ = V⁺ × J,  Ḧ = A⁺ × J + V⁺ × Ḣ;  Eq. 17a: V = V⁺ + J β,
+      // A = A⁺ + J β̇ + V × J β = A⁺ + Σ (J β̇ + Ḣ β)  (since (J β) × (J β) = 0)
+      Vec6T<T> dV = zero_motion<T>(), dA = zero_motion<T>();
+      for (int c = 0; c < r_v; ++c) {
+        DerivJointColumns<T>& col = cols[c];
+        col.H_dot = cross_joint(kind, V_plus, col.J);
+        col.H_ddot = cross_joint(kind, A_plus, col.J) + motion_cross(V_plus, col.H_dot);
+        const T beta = load_row<T>(io.in[1], L.iv + c);
+        dV = dV + scaled(beta, col.J);
+        dA = dA + scaled(load_row<T>(io.in[2], L.iv + c), col.J) + scaled(beta, col.H_dot);
+      }
+      d.V = V_plus + dV;
+      d.A = A_plus + dA;
+      // Γ = Ḣ + V × J = 2 Ḣ + (J β) × J, the last term 0 for one DOF
+      for (int c = 0; c < r_v; ++c) {
+        cols[c].Gamma = cols[c].H_dot + cols[c].H_dot;
+        if constexpr (kind == ColumnKind::kGeneral)
+          cols[c].Gamma = cols[c].Gamma + motion_cross(dV, cols[c].J);
+      }
+      // link k's own M(k), f(k) = M A + V ×* M V and B(k)
+      d.R = link_inertia(L, d.X.R);
+      const Vec6T<T> MV = d.R * d.V;
+      d.f = d.R * d.A + force_cross(d.V, MV);
+      velocity_inertia(d.R, d.V, MV, d.B);
+    });
 
   // tip-to-base (paper: k = 1 … n): at link b its outboard links are folded
   // into f(b), R(b), B(b).
-  for (int b = n - 1; b >= 0; --b) {
-    const LinkConstants<S>& Lb = model.links[b];
-    const ColumnKind kind = column_kind(Lb);
-    const int ib = Lb.iv, rb = Lb.nv;
-    DerivLinkRecord<T>& d = deriv_link(deriv, b, Lb);
-    const DerivJointColumns<T>* cols = deriv_columns(deriv, b, Lb);
-    Vec6T<T> Y_M[6], Y_q[6], Y_v[6];
-    Vec3T<T> Y_B[6];  // Bᵀ J has no linear part
-    for (int c = 0; c < rb; ++c) {
-      const Vec6T<T>& J = cols[c].J;
-      // Eq. 17b: T(k) = H(k) f(k) + armature β̇ = J(k)ᵀ f(k) + armature β̇
-      if (with_tau)
-        store_row<T>(tau_out, ib + c,
-                     joint_dot(kind, J, d.f) + T(Lb.armature[c]) * load_row<T>(io.in[2], ib + c));
-      Y_M[c] = times_joint(kind, d.R, J);
-      Y_B[c] = transpose_times_joint(kind, d.B, J);
-      Y_q[c] = d.R * cols[c].H_ddot + d.B * cols[c].H_dot;
-      Y_v[c] = d.R * cols[c].Gamma + times_joint(kind, d.B, J);
-    }
-    for (int c = 0; c < rb; ++c) {
-      for (int r = 0; r < rb; ++r) {
-        store_row<T>(dq_out, (ib + r) * nv + ib + c, joint_dot(kind, cols[r].J, Y_q[c]));
-        store_row<T>(dv_out, (ib + r) * nv + ib + c, joint_dot(kind, cols[r].J, Y_v[c]));
-        // Eq. 28: 𝔐(b, b) = H R H* + armature (the upper triangle, mirrored)
-        if (with_mass && r <= c) {
-          T m = joint_dot(kind, cols[r].J, Y_M[c]);
-          if (r == c) m = m + T(Lb.armature[r]);
-          store_row<T>(mass_out, (ib + r) * nv + ib + c, m);
-          if (r != c) store_row<T>(mass_out, (ib + c) * nv + ib + r, m);
-        }
+  for (int b = n - 1; b >= 0; --b)
+    with_column_kind(model.links[b], [&](auto kind_constant) {
+      constexpr ColumnKind kind = decltype(kind_constant)::value;
+      const LinkConstants<S>& Lb = model.links[b];
+      const int ib = Lb.iv, rb = kind == ColumnKind::kGeneral ? Lb.nv : 1;
+      DerivLinkRecord<T>& d = deriv_link(deriv, b, Lb);
+      const DerivJointColumns<T>* cols = deriv_columns(deriv, b, Lb);
+      Vec6T<T> Y_M[6], Y_q[6], Y_v[6];
+      Vec3T<T> Y_B[6];  // Bᵀ J has no linear part
+      for (int c = 0; c < rb; ++c) {
+        const Vec6T<T>& J = cols[c].J;
+        // Eq. 17b: T(k) = H(k) f(k) + armature β̇ = J(k)ᵀ f(k) + armature β̇
+        if (with_tau)
+          store_row<T>(tau_out, ib + c,
+                       joint_dot(kind, J, d.f) + T(Lb.armature[c]) * load_row<T>(io.in[2], ib + c));
+        Y_M[c] = times_joint(kind, d.R, J);
+        Y_B[c] = transpose_times_joint(kind, d.B, J);
+        Y_q[c] = d.R * cols[c].H_ddot + d.B * cols[c].H_dot;
+        Y_v[c] = d.R * cols[c].Gamma + times_joint(kind, d.B, J);
       }
-      // rows inboard of b also see f(b) turned by the twist J(b) δ
-      Y_q[c] = Y_q[c] + joint_cross_force(kind, cols[c].J, d.f);
-    }
-    // every joint a inboard of b, with r = O_b − O_a: J(a) moved to O_b
-    // (J(a)ᵀ X* Y = (X⁻¹ J(a))ᵀ Y) for the entries of rows a, R(b) J(b) moved
-    // to O_a for those of rows b (Bᵀ J is a pure moment); one dot product each
-    for (int a = parent_of(b); a >= 0; a = parent_of(a)) {
-      const LinkConstants<S>& La = model.links[a];
-      const DerivJointColumns<T>* cols_a = deriv_columns(deriv, a, La);
-      const Vec3T<T> r_ab = d.X.p - deriv_link(deriv, a, La).X.p;
-      if (column_kind(La) == ColumnKind::kAngular) {
-        // the fast path, a revolute: J(a) = [z; 0] moved to O_b is [z; z × r]
-        const DerivJointColumns<T>& ca = cols_a[0];
-        const Vec3T<T>& z = ca.J.ang;
-        const Vec3T<T> w = cross(z, r_ab);
-        const int row = La.iv;
-        for (int c = 0; c < rb; ++c) {
-          const int col = ib + c;
-          store_row<T>(dq_out, row * nv + col, dot(z, Y_q[c].ang) + dot(w, Y_q[c].lin));
-          store_row<T>(dv_out, row * nv + col, dot(z, Y_v[c].ang) + dot(w, Y_v[c].lin));
-          const Vec6T<T> M_c = shift_force(Y_M[c], r_ab);
-          store_row<T>(dq_out, col * nv + row, dot(M_c, ca.H_ddot) + dot(Y_B[c], ca.H_dot.ang));
-          store_row<T>(dv_out, col * nv + row, dot(M_c, ca.Gamma) + dot(Y_B[c], z));
-          if (with_mass) {
-            const T m = dot(z, M_c.ang);
-            store_row<T>(mass_out, row * nv + col, m);
-            store_row<T>(mass_out, col * nv + row, m);
+      for (int c = 0; c < rb; ++c) {
+        for (int r = 0; r < rb; ++r) {
+          store_row<T>(dq_out, (ib + r) * nv + ib + c, joint_dot(kind, cols[r].J, Y_q[c]));
+          store_row<T>(dv_out, (ib + r) * nv + ib + c, joint_dot(kind, cols[r].J, Y_v[c]));
+          // Eq. 28: 𝔐(b, b) = H R H* + armature (the upper triangle, mirrored)
+          if (with_mass && r <= c) {
+            T m = joint_dot(kind, cols[r].J, Y_M[c]);
+            if (r == c) m = m + T(Lb.armature[r]);
+            store_row<T>(mass_out, (ib + r) * nv + ib + c, m);
+            if (r != c) store_row<T>(mass_out, (ib + c) * nv + ib + r, m);
           }
         }
-        continue;
+        // rows inboard of b also see f(b) turned by the twist J(b) δ
+        Y_q[c] = Y_q[c] + joint_cross_force(kind, cols[c].J, d.f);
       }
-      for (int r = 0; r < La.nv; ++r) {
-        const DerivJointColumns<T>& ca = cols_a[r];
-        const Vec6T<T> J_ab = shift_motion(ca.J, r_ab);
-        const int row = La.iv + r;
-        for (int c = 0; c < rb; ++c) {
-          const int col = ib + c;
-          // joint a inboard of the moved joint b
-          store_row<T>(dq_out, row * nv + col, dot(J_ab, Y_q[c]));
-          store_row<T>(dv_out, row * nv + col, dot(J_ab, Y_v[c]));
-          // joint b outboard of the moved joint a
-          const Vec6T<T> M_c = shift_force(Y_M[c], r_ab);
-          store_row<T>(dq_out, col * nv + row, dot(M_c, ca.H_ddot) + dot(Y_B[c], ca.H_dot.ang));
-          store_row<T>(dv_out, col * nv + row, dot(M_c, ca.Gamma) + dot(Y_B[c], ca.J.ang));
-          // Eq. 28: 𝔐(a, b) = H(a) φ(a, b) R(b) H*(b) = 𝔐*(b, a)
-          if (with_mass) {
-            const T m = dot(J_ab, Y_M[c]);
-            store_row<T>(mass_out, row * nv + col, m);
-            store_row<T>(mass_out, col * nv + row, m);
+      // every joint a inboard of b, with r = O_b − O_a: J(a) moved to O_b
+      // (J(a)ᵀ X* Y = (X⁻¹ J(a))ᵀ Y) for the entries of rows a, R(b) J(b) moved
+      // to O_a for those of rows b (Bᵀ J is a pure moment); one dot product each
+      for (int a = parent_of(b); a >= 0; a = parent_of(a)) {
+        const LinkConstants<S>& La = model.links[a];
+        const DerivJointColumns<T>* cols_a = deriv_columns(deriv, a, La);
+        const Vec3T<T> r_ab = d.X.p - deriv_link(deriv, a, La).X.p;
+        if (column_kind(La) == ColumnKind::kAngular) {
+          // the fast path, a revolute: J(a) = [z; 0] moved to O_b is [z; z × r]
+          const DerivJointColumns<T>& ca = cols_a[0];
+          const Vec3T<T>& z = ca.J.ang;
+          const Vec3T<T> w = cross(z, r_ab);
+          const int row = La.iv;
+          for (int c = 0; c < rb; ++c) {
+            const int col = ib + c;
+            store_row<T>(dq_out, row * nv + col, dot(z, Y_q[c].ang) + dot(w, Y_q[c].lin));
+            store_row<T>(dv_out, row * nv + col, dot(z, Y_v[c].ang) + dot(w, Y_v[c].lin));
+            const Vec6T<T> M_c = shift_force(Y_M[c], r_ab);
+            store_row<T>(dq_out, col * nv + row, dot(M_c, ca.H_ddot) + dot(Y_B[c], ca.H_dot.ang));
+            store_row<T>(dv_out, col * nv + row, dot(M_c, ca.Gamma) + dot(Y_B[c], z));
+            if (with_mass) {
+              const T m = dot(z, M_c.ang);
+              store_row<T>(mass_out, row * nv + col, m);
+              store_row<T>(mass_out, col * nv + row, m);
+            }
+          }
+          continue;
+        }
+        for (int r = 0; r < La.nv; ++r) {
+          const DerivJointColumns<T>& ca = cols_a[r];
+          const Vec6T<T> J_ab = shift_motion(ca.J, r_ab);
+          const int row = La.iv + r;
+          for (int c = 0; c < rb; ++c) {
+            const int col = ib + c;
+            // joint a inboard of the moved joint b
+            store_row<T>(dq_out, row * nv + col, dot(J_ab, Y_q[c]));
+            store_row<T>(dv_out, row * nv + col, dot(J_ab, Y_v[c]));
+            // joint b outboard of the moved joint a
+            const Vec6T<T> M_c = shift_force(Y_M[c], r_ab);
+            store_row<T>(dq_out, col * nv + row, dot(M_c, ca.H_ddot) + dot(Y_B[c], ca.H_dot.ang));
+            store_row<T>(dv_out, col * nv + row, dot(M_c, ca.Gamma) + dot(Y_B[c], ca.J.ang));
+            // Eq. 28: 𝔐(a, b) = H(a) φ(a, b) R(b) H*(b) = 𝔐*(b, a)
+            if (with_mass) {
+              const T m = dot(J_ab, Y_M[c]);
+              store_row<T>(mass_out, row * nv + col, m);
+              store_row<T>(mass_out, col * nv + row, m);
+            }
           }
         }
       }
-    }
-    const int p = parent_of(b);
-    if (p >= 0) {
-      // Eq. 17b, 25: f(k+1) += φ f(k), R(k+1) += φ R(k) φ*, B(k+1) += φ B(k) φ*,
-      // φ a shift alone (one set of axes)
-      DerivLinkRecord<T>& dp = deriv_link(deriv, p, model.links[p]);
-      const Vec3T<T> r = d.X.p - dp.X.p;
-      dp.f = dp.f + shift_force(d.f, r);
-      add_shifted(dp.R, d.R, r);
-      add_shifted(dp.B, d.B, r);
-    }
-  }
+      const int p = parent_of(b);
+      if (p >= 0) {
+        // Eq. 17b, 25: f(k+1) += φ f(k), R(k+1) += φ R(k) φ*, B(k+1) += φ B(k) φ*,
+        // φ a shift alone (one set of axes)
+        DerivLinkRecord<T>& dp = deriv_link(deriv, p, model.links[p]);
+        const Vec3T<T> r = d.X.p - dp.X.p;
+        dp.f = dp.f + shift_force(d.f, r);
+        add_shifted(dp.R, d.R, r);
+        add_shifted(dp.B, d.B, r);
+      }
+    });
   return -1;
 }
 
