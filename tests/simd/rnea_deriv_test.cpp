@@ -10,14 +10,14 @@
 // grows with the chain like the RNEA kernel's (tests/simd/rnea_test.cpp),
 // whose tolerances these are:
 //  * double, arms and revolute/prismatic chains: against the reference in
-//    double, 1e-12 for N ≤ 32, 1e-11 for N = 128 (measured worst 3.6e-14 for
-//    N ≤ 32, 9.9e-14 for N = 128, AVX2 and scalar);
+//    double, 1e-12 for N ≤ 32, 1e-11 for N = 128 (measured worst 4.2e-14 for
+//    N ≤ 32, 9.9e-14 for N = 128, AVX2, SSE2 and scalar);
 //  * double, chains with multi-DOF joints: against the reference in long
 //    double, within max(2e-11, 4 × the double reference's own error) — their
 //    random states can make the terms cancel, as for the RNEA (measured
 //    ≤ 1.5e-13);
 //  * float against long double: 2e-5 for N ≤ 32, 1e-4 for N = 128 (measured
-//    ≤ 1.4e-5, on the 2-link chain, and 6.7e-6: about N_ops · ε_f on the
+//    ≤ 1.5e-5, on the 2-link chain, and 6.7e-6: about N_ops · ε_f on the
 //    largest entries).
 // The number of states is not a multiple of any lane width, so the staged
 // partial block is exercised.
