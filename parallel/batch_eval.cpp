@@ -193,9 +193,9 @@ BatchReport reference_fd(const PreparedModel& model, FdMethod method, std::size_
 
 // One state: the one-lane AB kernel (with the accuracy check) on the caller's
 // arrays, with a workspace from the model's pool — no allocation after the
-// first call (see simd_unchecked on the last bits). False when the accuracy check flags the state or β̇ is not
-// finite: the caller then takes the general path, which redoes it on the
-// checked reference.
+// first call (see simd_unchecked on the last bits). False when the accuracy check flags the state
+// or β̇ is not finite: the caller then takes the general path, which redoes it on the checked
+// reference.
 template <typename S>
 bool one_state_fd(const PreparedModel& model, const S* q, const S* v, const S* tau, S* qdd) {
   const simd::BatchModel<S>& kernels = model.kernels<S>();
@@ -304,17 +304,15 @@ BatchReport simd_id(const PreparedModel& model, std::size_t batch, const S* q, c
                     const S* qdd, S* tau, const BatchOptions& options) {
   const simd::BatchModel<S>& kernels = model.kernels<S>();
   const int nq = kernels.nq(), nv = kernels.nv();
-  return simd_unchecked<S>(model, batch, {{q, nq}, {v, nv}, {qdd, nv}}, tau, nv, -1, "tau", 0,
-                           options,
-                           [&](simd::BatchWorkspace<S>& ws, const auto& in, simd::SoaView<S> out) {
-                             simd::batch_rnea(kernels, ws, in[0], in[1], in[2], out);
-                           },
-                           [&](simd::BatchWorkspace<S>& ws) {
-                             simd::rnea(kernels, ws, Eigen::Map<const VecX<S>>(q, nq),
-                                        Eigen::Map<const VecX<S>>(v, nv),
-                                        Eigen::Map<const VecX<S>>(qdd, nv),
-                                        Eigen::Map<VecX<S>>(tau, nv));
-                           });
+  return simd_unchecked<S>(
+      model, batch, {{q, nq}, {v, nv}, {qdd, nv}}, tau, nv, -1, "tau", 0, options,
+      [&](simd::BatchWorkspace<S>& ws, const auto& in, simd::SoaView<S> out) {
+        simd::batch_rnea(kernels, ws, in[0], in[1], in[2], out);
+      },
+      [&](simd::BatchWorkspace<S>& ws) {
+        simd::rnea(kernels, ws, Eigen::Map<const VecX<S>>(q, nq), Eigen::Map<const VecX<S>>(v, nv),
+                   Eigen::Map<const VecX<S>>(qdd, nv), Eigen::Map<VecX<S>>(tau, nv));
+      });
 }
 
 // The SIMD CRB kernel: 𝔐 row-major (r · nv + c), the layout of the output.
@@ -323,17 +321,17 @@ BatchReport simd_mass(const PreparedModel& model, std::size_t batch, const S* q,
                       const BatchOptions& options) {
   const simd::BatchModel<S>& kernels = model.kernels<S>();
   const int nv = kernels.nv();
-  return simd_unchecked<S>(model, batch, {{q, kernels.nq()}}, mass, nv * nv,
-                           simd::crba_staged_rows(kernels), "mass", static_cast<std::size_t>(nv),
-                           options,
-                           [&](simd::BatchWorkspace<S>& ws, const auto& in, simd::SoaView<S> out) {
-                             simd::batch_crba(kernels, ws, in[0], out);
-                           },
-                           [&](simd::BatchWorkspace<S>& ws) {
-                             // 𝔐 is symmetric: row-major is column-major
-                             simd::crba(kernels, ws, Eigen::Map<const VecX<S>>(q, kernels.nq()),
-                                        Eigen::Map<MatX<S>>(mass, nv, nv));
-                           });
+  return simd_unchecked<S>(
+      model, batch, {{q, kernels.nq()}}, mass, nv * nv, simd::crba_staged_rows(kernels), "mass",
+      static_cast<std::size_t>(nv), options,
+      [&](simd::BatchWorkspace<S>& ws, const auto& in, simd::SoaView<S> out) {
+        simd::batch_crba(kernels, ws, in[0], out);
+      },
+      [&](simd::BatchWorkspace<S>& ws) {
+        // 𝔐 is symmetric: row-major is column-major
+        simd::crba(kernels, ws, Eigen::Map<const VecX<S>>(q, kernels.nq()),
+                   Eigen::Map<MatX<S>>(mass, nv, nv));
+      });
 }
 
 }  // namespace

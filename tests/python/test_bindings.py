@@ -40,9 +40,11 @@ def test_single_state_and_threads_give_the_same_answer(panda):
     q, v, u = random_states(panda, 37, seed=3)
     batch = panda.fd(q, v, u)
     np.testing.assert_array_equal(panda.fd(q, v, u, threads=2), batch)
+    # One state runs the one-lane kernel, a batch the W-lane one: the same
+    # recursions, rounded apart only by fused multiply-adds and sin/cos.
     single = panda.fd(q[5], v[5], u[5])
     assert single.shape == (7,)
-    np.testing.assert_array_equal(single, batch[5])
+    np.testing.assert_allclose(single, batch[5], rtol=0, atol=1e-12 * np.abs(batch[5]).max())
 
 
 def test_mass_matrix_is_symmetric_positive_definite_and_consistent_with_id(panda):

@@ -99,7 +99,8 @@ def test_a_zero_stride_view_is_converted_exactly(panda):
     rng = np.random.default_rng(7)
     q, v, tau = rng.standard_normal((3, 7))
     view = lambda row: as_strided(row, shape=(5, 7), strides=(0, 8))
-    np.testing.assert_array_equal(panda.fd(view(q), view(v), view(tau)), np.tile(panda.fd(q, v, tau), (5, 1)))
+    tile = lambda row: np.tile(row, (5, 1))
+    np.testing.assert_array_equal(panda.fd(view(q), view(v), view(tau)), panda.fd(tile(q), tile(v), tile(tau)))
 
 
 def test_failed_conversions_say_why(panda):
