@@ -17,6 +17,7 @@
 #include "io/model_file.hpp"
 #include "tests/support/derivatives_test_support.hpp"
 #include "tests/support/fd_conditioning.hpp"
+#include "tests/support/joint_type_param.hpp"
 #include "tests/support/matchers.hpp"
 #include "tests/support/test_models.hpp"
 
@@ -24,18 +25,6 @@ namespace soadyn::test {
 namespace {
 
 using LD = long double;
-
-std::vector<Chain<double>> models() {
-  std::vector<Chain<double>> m = bundled_arms();
-  for (const char* file : {"humanoid_arm.json", "spherical_chain.json"})
-    m.push_back(load_model(model_path(file)));
-  m.push_back(load_model(data_path("every_joint.json")));
-  for (int n : {1, 2, 7, 12})
-    m.push_back(random_mixed_chain(n, 60 + static_cast<std::uint64_t>(n)));
-  m.push_back(with_joint_limits(random_mixed_chain(7, 8), JointLimits{.armature = 0.15}));
-  m.push_back(random_rp_chain(12, 5));
-  return m;
-}
 
 template <typename S>
 FdDerivatives<S> derivatives(const Chain<S>& model, const VecX<S>& q, const VecX<S>& v,
@@ -54,14 +43,6 @@ VecX<S> fd(const Chain<S>& model, const VecX<S>& q, const VecX<S>& v, const VecX
   return qdd;
 }
 
-double condition_number(const Chain<double>& model, const VecX<double>& q) {
-  Workspace<double> ws(model);
-  MatX<double> m(model.nv(), model.nv());
-  crba(model, ws, q, m);
-  const Eigen::SelfAdjointEigenSolver<MatX<double>> eig(m);
-  return eig.eigenvalues().maxCoeff() / eig.eigenvalues().minCoeff();
-}
-
 // Central differences of aba in long double with h = 1e-5: truncation
 // h²/6·|β̇‴| is ≤ 2e-9 of max|∂β̇| on these models (measured), and rounding is
 // κ ε_ld |β̇| / h, since the solve amplifies ε_ld by κ(𝔐) (h = 1e-7 would make
@@ -75,12 +56,12 @@ struct Tolerance {
 };
 
 Tolerance tolerance(const Chain<double>& model, const VecX<double>& q, const VecX<double>& qdd) {
-  return {1e-8, 10.0 * condition_number(model, q) * kEps<LD> * qdd.cwiseAbs().maxCoeff() /
-                    static_cast<double>(kH)};
+  return {1e-8, 10.0 * mass_matrix_condition_number(model, q) * kEps<LD> *
+                    qdd.cwiseAbs().maxCoeff() / static_cast<double>(kH)};
 }
 
 TEST(ForwardDynamicsDerivatives, MatchCentralDifferencesInLongDouble) {
-  for (const Chain<double>& model : models()) {
+  for (const Chain<double>& model : derivatives_test_models()) {
     const Chain<LD> model_ld = model.cast<LD>();
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
       SCOPED_TRACE(model.name() + " seed " + std::to_string(seed));
@@ -105,7 +86,7 @@ TEST(ForwardDynamicsDerivatives, MatchCentralDifferencesInLongDouble) {
 // ∂β̇/∂T · 𝔐 = I with 𝔐 from the CRB method, and ∂β̇/∂x = −𝔐⁻¹ ∂T/∂x with 𝔐⁻¹ from
 // Lemma 6 (core/minv.hpp; the code under test factors its own 𝔐): 8 n κ ε.
 TEST(ForwardDynamicsDerivatives, SatisfyTheInverseDynamicsIdentities) {
-  for (const Chain<double>& model : models()) {
+  for (const Chain<double>& model : derivatives_test_models()) {
     Workspace<double> ws(model);
     DerivativesWorkspace<double> dws(model);
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
@@ -114,7 +95,7 @@ TEST(ForwardDynamicsDerivatives, SatisfyTheInverseDynamicsIdentities) {
       const FdDerivatives<double> d = derivatives(model, s.q, s.v, s.u);
       MatX<double> mass(model.nv(), model.nv());
       crba(model, ws, s.q, mass);
-      const double tol = 8.0 * model.nv() * condition_number(model, s.q) * kEps<double>;
+      const double tol = 8.0 * model.nv() * mass_matrix_condition_number(model, s.q) * kEps<double>;
       const MatX<double> I = MatX<double>::Identity(model.nv(), model.nv());
       EXPECT_TRUE(is_near((d.dqdd_dtau * mass).eval(), I, 0, tol));
       IdDerivatives<double> id(model);
@@ -157,13 +138,7 @@ TEST_P(FdDerivativesJointType, MatchCentralDifferences) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllJointTypes, FdDerivativesJointType,
-                         ::testing::Values(JointType::kRevolute, JointType::kPrismatic,
-                                           JointType::kCylindrical, JointType::kUniversal,
-                                           JointType::kSpherical, JointType::kPlanar,
-                                           JointType::kFree),
-                         [](const auto& param_info) {
-                           return std::string(joint_type_name(param_info.param));
-                         });
+                         ::testing::ValuesIn(all_joint_types()), joint_type_param_name);
 
 // 64 and 256 links: every 8th column against differences, the whole matrices
 // against the identities.
@@ -186,8 +161,9 @@ TEST(ForwardDynamicsDerivatives, HoldOnChainsTo256Links) {
       MatX<double> mass(model.nv(), model.nv());
       crba(model, ws, s.q, mass);
       const MatX<double> I = MatX<double>::Identity(model.nv(), model.nv());
-      EXPECT_TRUE(is_near((d.dqdd_dtau * mass).eval(), I, 0,
-                          8.0 * model.nv() * condition_number(model, s.q) * kEps<double>));
+      EXPECT_TRUE(
+          is_near((d.dqdd_dtau * mass).eval(), I, 0,
+                  8.0 * model.nv() * mass_matrix_condition_number(model, s.q) * kEps<double>));
     }
   }
 }

@@ -14,6 +14,7 @@
 #include "core/rnea.hpp"
 #include "io/model_file.hpp"
 #include "tests/support/derivatives_test_support.hpp"
+#include "tests/support/joint_type_param.hpp"
 #include "tests/support/matchers.hpp"
 #include "tests/support/planar_pendulum.hpp"
 #include "tests/support/test_models.hpp"
@@ -22,18 +23,6 @@ namespace soadyn::test {
 namespace {
 
 using LD = long double;
-
-std::vector<Chain<double>> models() {
-  std::vector<Chain<double>> m = bundled_arms();
-  for (const char* file : {"humanoid_arm.json", "spherical_chain.json"})
-    m.push_back(load_model(model_path(file)));
-  m.push_back(load_model(data_path("every_joint.json")));
-  for (int n : {1, 2, 7, 12})
-    m.push_back(random_mixed_chain(n, 60 + static_cast<std::uint64_t>(n)));
-  m.push_back(with_joint_limits(random_mixed_chain(7, 8), JointLimits{.armature = 0.15}));
-  m.push_back(random_rp_chain(12, 5));
-  return m;
-}
 
 template <typename S>
 IdDerivatives<S> derivatives(const Chain<S>& model, const VecX<S>& q, const VecX<S>& v,
@@ -79,7 +68,7 @@ Differences central_differences(const Chain<double>& model64, const RandomState&
 }
 
 TEST(InverseDynamicsDerivatives, MatchCentralDifferencesInLongDouble) {
-  for (const Chain<double>& model : models()) {
+  for (const Chain<double>& model : derivatives_test_models()) {
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
       SCOPED_TRACE(model.name() + " seed " + std::to_string(seed));
       const RandomState s = random_state(model, seed, 2.0);
@@ -103,7 +92,7 @@ TEST(InverseDynamicsDerivatives, MatchCentralDifferencesInLongDouble) {
 // T and ∂T/∂β̇ are computed on the way: they are Newton–Euler's T and the CRB 𝔐.
 // Both are sums of the same O(n) link terms in another order: ≤ 64 n ε of the largest.
 TEST(InverseDynamicsDerivatives, TauIsNewtonEulerAndDtauDqddIsTheMassMatrix) {
-  for (const Chain<double>& model : models()) {
+  for (const Chain<double>& model : derivatives_test_models()) {
     Workspace<double> ws(model);
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
       SCOPED_TRACE(model.name() + " seed " + std::to_string(seed));
@@ -123,7 +112,7 @@ TEST(InverseDynamicsDerivatives, TauIsNewtonEulerAndDtauDqddIsTheMassMatrix) {
 // Euler's theorem on homogeneous functions ∂T/∂β · β = 2 [T(θ, β, β̇) − T(θ, 0, β̇)],
 // an identity no finite difference enters.
 TEST(InverseDynamicsDerivatives, VelocityDerivativeIsTwiceTheVelocityTerms) {
-  for (const Chain<double>& model : models()) {
+  for (const Chain<double>& model : derivatives_test_models()) {
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
       SCOPED_TRACE(model.name() + " seed " + std::to_string(seed));
       const RandomState s = random_state(model, seed, 2.0);
@@ -141,7 +130,7 @@ TEST(InverseDynamicsDerivatives, VelocityDerivativeIsTwiceTheVelocityTerms) {
 // At rest (β = 0) nothing depends on β to first order; at rest with no
 // gravity and β̇ = 0 all forces vanish and so do their θ derivatives — exactly.
 TEST(InverseDynamicsDerivatives, RestStatesHaveZeroDerivatives) {
-  for (const Chain<double>& model : models()) {
+  for (const Chain<double>& model : derivatives_test_models()) {
     SCOPED_TRACE(model.name());
     const RandomState s = random_state(model, 4);
     const VecX<double> zero = VecX<double>::Zero(model.nv());
@@ -189,13 +178,7 @@ TEST_P(IdDerivativesJointType, MatchCentralDifferences) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllJointTypes, IdDerivativesJointType,
-                         ::testing::Values(JointType::kRevolute, JointType::kPrismatic,
-                                           JointType::kCylindrical, JointType::kUniversal,
-                                           JointType::kSpherical, JointType::kPlanar,
-                                           JointType::kFree),
-                         [](const auto& param_info) {
-                           return std::string(joint_type_name(param_info.param));
-                         });
+                         ::testing::ValuesIn(all_joint_types()), joint_type_param_name);
 
 // Long chains: 64 and 256 links, revolute/prismatic and every joint type.
 // Central differences on every 8th column (the cost is 2 Newton–Euler passes

@@ -13,6 +13,7 @@
 
 #include "core/joint.hpp"
 #include "tests/support/derivatives_test_support.hpp"
+#include "tests/support/joint_type_param.hpp"
 #include "tests/support/matchers.hpp"
 
 namespace soadyn::test {
@@ -20,10 +21,6 @@ namespace {
 
 using LD = long double;
 using VecLD = VecX<LD>;
-
-const std::vector<JointType> kAllTypes = {
-    JointType::kRevolute,  JointType::kPrismatic, JointType::kCylindrical, JointType::kUniversal,
-    JointType::kSpherical, JointType::kPlanar,    JointType::kFree};
 
 Joint<LD> make_joint(JointType type, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(-1, 1);
@@ -152,15 +149,13 @@ TEST_P(JointDerivativesTest, IntegrateJacobiansMatchDifferences) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(AllJointTypes, JointDerivativesTest, ::testing::ValuesIn(kAllTypes),
-                         [](const auto& param_info) {
-                           return std::string(joint_type_name(param_info.param));
-                         });
+INSTANTIATE_TEST_SUITE_P(AllJointTypes, JointDerivativesTest,
+                         ::testing::ValuesIn(all_joint_types()), joint_type_param_name);
 
 // The three precisions evaluate the same series and closed forms.
 TEST(JointDerivatives, FloatAndDoubleAgreeWithLongDouble) {
   std::mt19937_64 rng(14);
-  for (JointType type : kAllTypes) {
+  for (JointType type : all_joint_types()) {
     for (double scale : {1e-3, 0.5, 2.0}) {
       SCOPED_TRACE(std::string(joint_type_name(type)) + " scale " + std::to_string(scale));
       const Joint<LD> j = make_joint(type, rng);

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "core/joint.hpp"
+#include "tests/support/joint_type_param.hpp"
 
 namespace soadyn {
 namespace {
@@ -129,9 +130,7 @@ TEST_P(JointDifference, TinyAndNearHalfTurnRotations) {
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryType, JointDifference, ::testing::ValuesIn(all_joint_types()),
-                         [](const ::testing::TestParamInfo<JointType>& param_info) {
-                           return std::string(joint_type_name(param_info.param));
-                         });
+                         test::joint_type_param_name);
 
 // The table's sizes, axes and quaternion positions are the layouts of
 // docs/conventions.md, restated here.

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "core/joint.hpp"
+#include "tests/support/joint_type_param.hpp"
 #include "tests/support/matchers.hpp"
 
 namespace soadyn::test {
@@ -136,9 +137,7 @@ TEST_P(JointTypeTest, NameRoundTrips) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllTypes, JointTypeTest, ::testing::ValuesIn(kAllTypes),
-                         [](const auto& param_info) {
-                           return std::string(joint_type_name(param_info.param));
-                         });
+                         joint_type_param_name);
 
 TEST(Joint, SizesFollowTheDocumentedLayouts) {
   const std::vector<std::pair<int, int>> sizes = {{1, 1}, {1, 1}, {2, 2}, {2, 2},

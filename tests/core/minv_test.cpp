@@ -4,7 +4,6 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
 #include <string>
 
 #include "core/aba.hpp"
@@ -29,11 +28,6 @@ std::vector<Chain<double>> models() {
   return m;
 }
 
-double condition_number(const MatX<double>& m) {
-  const Eigen::SelfAdjointEigenSolver<MatX<double>> eig(m);
-  return eig.eigenvalues().maxCoeff() / eig.eigenvalues().minCoeff();
-}
-
 // 𝔐 · 𝔐⁻¹ = I: a backward-stable inverse X = (𝔐 + E)⁻¹ with ‖E‖ ≲ c n ε ‖𝔐‖
 // gives ‖𝔐 X − I‖ ≲ c n ε κ(𝔐) (measured ≤ 1.0 n κ ε over 78 chains up to
 // n = 128, κ up to 6·10⁶). Bound: 8 n κ ε.
@@ -48,10 +42,7 @@ void expect_inverse(const Chain<double>& model_f64) {
     MatX<S> m(model.nv(), model.nv()), minv(model.nv(), model.nv());
     crba(model, ws, q, m);
     mass_matrix_inverse(model, ws, q, minv);
-    MatX<double> m64(model.nv(), model.nv());
-    Workspace<double> ws64(model_f64);
-    crba(model_f64, ws64, q64, m64);
-    const double kappa = condition_number(m64);
+    const double kappa = mass_matrix_condition_number(model_f64, q64);
     const MatX<S> I = MatX<S>::Identity(model.nv(), model.nv());
     EXPECT_TRUE(is_near((m * minv).eval(), I, 0, 8.0 * model.nv() * kappa * kEps<S>));
     EXPECT_EQ(minv, minv.transpose());  // mirrored block by block

@@ -9,14 +9,13 @@
 
 #include <gtest/gtest.h>
 
-#include <Eigen/Eigenvalues>
-
 #include "core/aba.hpp"
 #include "core/crba.hpp"
 #include "core/error.hpp"
 #include "core/random_chain.hpp"
 #include "io/model_file.hpp"
 #include "tests/support/derivatives_test_support.hpp"
+#include "tests/support/fd_conditioning.hpp"
 #include "tests/support/matchers.hpp"
 #include "tests/support/test_models.hpp"
 
@@ -105,14 +104,6 @@ std::vector<Chain<double>> models() {
   return m;
 }
 
-double condition_number(const Chain<double>& model, const VecX<double>& q) {
-  Workspace<double> ws(model);
-  MatX<double> m(model.nv(), model.nv());
-  crba(model, ws, q, m);
-  const Eigen::SelfAdjointEigenSolver<MatX<double>> eig(m);
-  return eig.eigenvalues().maxCoeff() / eig.eigenvalues().minCoeff();
-}
-
 // Central differences in long double with h = 1e-5, as for the forward
 // dynamics derivatives (tests/core/forward_dynamics_derivatives_test.cpp):
 // truncation ≲ 1e-8 of max|A| ≥ 1 (measured ≤ 2e-9 there), rounding
@@ -162,8 +153,8 @@ TEST_P(StepDerivativesTest, MatchCentralDifferencesOfTheStep) {
       }
       const double scale =
           std::max({1.0, out.q_next.cwiseAbs().maxCoeff(), out.v_next.cwiseAbs().maxCoeff()});
-      const double atol =
-          10.0 * condition_number(model, s.q) * kEps<LD> * scale / static_cast<double>(kH);
+      const double atol = 10.0 * mass_matrix_condition_number(model, s.q) * kEps<LD> * scale /
+                          static_cast<double>(kH);
       EXPECT_TRUE(is_near(out.A, AB.leftCols(2 * nv), 1e-8, atol));
       EXPECT_TRUE(is_near(out.B, AB.rightCols(nv), 1e-8, atol));
       // The step itself is the one written out above: in long double both agree to the
@@ -171,7 +162,7 @@ TEST_P(StepDerivativesTest, MatchCentralDifferencesOfTheStep) {
       DerivativesWorkspace<LD> ws_ld(model_ld);
       StepDerivatives<LD> out_ld(model_ld);
       ASSERT_TRUE(linearise(scheme, model_ld, ws_ld, q, v, tau, LD(dt), out_ld).ok());
-      const double step_tol = 64.0 * nv * condition_number(model, s.q) * kEps<LD> *
+      const double step_tol = 64.0 * nv * mass_matrix_condition_number(model, s.q) * kEps<LD> *
                               std::max(1.0, static_cast<double>(v1.cwiseAbs().maxCoeff()));
       EXPECT_TRUE(is_near(out_ld.v_next, v1, 0, step_tol));
       EXPECT_TRUE(is_near(configuration_difference(model_ld, q1, out_ld.q_next), VecX<LD>::Zero(nv),

@@ -1,19 +1,40 @@
-// Shared by the derivative tests (tests/*/*derivatives*_test.cpp): central
-// finite differences in the tangent space of the configuration, and a chain
-// whose dynamics cannot be computed. Column c of a configuration derivative is
+// Shared by the derivative tests (tests/*/*derivatives*_test.cpp): the models
+// they sweep, central finite differences in the tangent space of the
+// configuration, and a chain whose dynamics cannot be computed. Column c of a configuration
+// derivative is
 //   [f(θ ⊕ h e_c) − f(θ ⊕ (−h) e_c)] / 2h,
 // with ⊕ = integrate_configuration joint by joint (core/joint.hpp), the
 // convention of core/joint_derivatives.hpp.
 #pragma once
 
+#include <cstdint>
 #include <functional>
+#include <vector>
 
 #include <Eigen/Geometry>
 
 #include "core/chain.hpp"
 #include "core/joint.hpp"
+#include "core/random_chain.hpp"
+#include "io/model_file.hpp"
+#include "tests/support/test_models.hpp"
 
 namespace soadyn::test {
+
+// The chains of the inverse and forward dynamics derivative tests: the bundled
+// arms, the humanoid arm and the ball-joint chain, every joint type, random
+// mixed chains of 1 to 12 links, armature and a 12-link revolute/prismatic chain.
+inline std::vector<Chain<double>> derivatives_test_models() {
+  std::vector<Chain<double>> m = bundled_arms();
+  for (const char* file : {"humanoid_arm.json", "spherical_chain.json"})
+    m.push_back(load_model(model_path(file)));
+  m.push_back(load_model(data_path("every_joint.json")));
+  for (int n : {1, 2, 7, 12})
+    m.push_back(random_mixed_chain(n, 60 + static_cast<std::uint64_t>(n)));
+  m.push_back(with_joint_limits(random_mixed_chain(7, 8), JointLimits{.armature = 0.15}));
+  m.push_back(random_rp_chain(12, 5));
+  return m;
+}
 
 // θ ⊕ h e_c: only the joint owning velocity coordinate c moves.
 template <typename S>

@@ -1,7 +1,7 @@
 // How accurately a forward dynamics solve can agree with another one: the
 // conditioning of 𝔐 β̇ = T̄ = T − 𝔆 at a state, for tolerances of the
 // cross-method tests (tests/core/{forward_dynamics,cg_fd,innovations,minv,
-// armstrong}_test.cpp).
+// armstrong}_test.cpp) and of the derivative tests that solve with 𝔐.
 //
 // A backward-stable solve (ABA, Cholesky, the innovations or 𝔐⁻¹ routes)
 // returns β̇ with ‖Δβ̇‖/‖β̇‖ ≲ c n κ ε relative to the exact β̇ of its computed
@@ -29,16 +29,21 @@ struct FdConditioning {
   }
 };
 
-inline FdConditioning fd_conditioning(const Chain<double>& model, const VecX<double>& q,
-                                      const VecX<double>& v, const VecX<double>& tau) {
+// κ₂(𝔐(θ)) = λ_max / λ_min of the CRB mass matrix.
+inline double mass_matrix_condition_number(const Chain<double>& model, const VecX<double>& q) {
   Workspace<double> ws(model);
   MatX<double> m(model.nv(), model.nv());
   crba(model, ws, q, m);
   const Eigen::SelfAdjointEigenSolver<MatX<double>> eig(m);
+  return eig.eigenvalues().maxCoeff() / eig.eigenvalues().minCoeff();
+}
+
+inline FdConditioning fd_conditioning(const Chain<double>& model, const VecX<double>& q,
+                                      const VecX<double>& v, const VecX<double>& tau) {
+  Workspace<double> ws(model);
   VecX<double> bias(model.nv());
   bias_force(model, ws, q, v, bias);
-  return {eig.eigenvalues().maxCoeff() / eig.eigenvalues().minCoeff(),
-          (tau.norm() + bias.norm()) / (tau - bias).norm()};
+  return {mass_matrix_condition_number(model, q), (tau.norm() + bias.norm()) / (tau - bias).norm()};
 }
 
 }  // namespace soadyn::test
