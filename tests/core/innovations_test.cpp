@@ -7,7 +7,6 @@
 #include <Eigen/Cholesky>
 #include <string>
 
-#include "core/aba.hpp"
 #include "core/crba.hpp"
 #include "core/kinematics.hpp"
 #include "core/random_chain.hpp"
@@ -109,18 +108,7 @@ TEST(Innovations, PendulumsFactorByHand) {
 
 // Both solve 𝔐 β̇ = T̄ stably (tests/support/fd_conditioning.hpp).
 TEST(Innovations, ForwardDynamicsEqualsAba) {
-  for (const Chain<double>& model : models()) {
-    Workspace<double> ws(model);
-    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-      SCOPED_TRACE(model.name() + " seed " + std::to_string(seed));
-      const RandomState s = random_state(model, seed);
-      VecX<double> expected(model.nv()), actual(model.nv());
-      aba(model, ws, s.q, s.v, s.u, expected);
-      innovations_fd(model, ws, s.q, s.v, s.u, actual);
-      EXPECT_LE((actual - expected).norm() / expected.norm(),
-                fd_conditioning(model, s.q, s.v, s.u).direct_tolerance(model.nv(), kEps<double>));
-    }
-  }
+  expect_direct_solve_agrees_with_aba(models(), innovations_fd<double>);
 }
 
 TEST(Innovations, SolveAcceptsAliasedRightHandSide) {

@@ -6,7 +6,6 @@
 
 #include <string>
 
-#include "core/aba.hpp"
 #include "core/crba.hpp"
 #include "core/error.hpp"
 #include "core/innovations.hpp"
@@ -103,20 +102,9 @@ TEST(Minv, TwoLinkPendulumMatchesTheClosedForm) {
   }
 }
 
+// Both stable solves of 𝔐 β̇ = T̄ (tests/support/fd_conditioning.hpp).
 TEST(Minv, ForwardDynamicsEqualsAba) {
-  for (const Chain<double>& model : models()) {
-    Workspace<double> ws(model);
-    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-      SCOPED_TRACE(model.name() + " seed " + std::to_string(seed));
-      const RandomState s = random_state(model, seed);
-      VecX<double> expected(model.nv()), actual(model.nv());
-      aba(model, ws, s.q, s.v, s.u, expected);
-      minv_fd(model, ws, s.q, s.v, s.u, actual);
-      // Both stable solves of 𝔐 β̇ = T̄ (tests/support/fd_conditioning.hpp).
-      EXPECT_LE((actual - expected).norm() / expected.norm(),
-                fd_conditioning(model, s.q, s.v, s.u).direct_tolerance(model.nv(), kEps<double>));
-    }
-  }
+  expect_direct_solve_agrees_with_aba(models(), minv_fd<double>);
 }
 
 TEST(Minv, WrongShapesAreInputErrors) {

@@ -11,11 +11,19 @@
 // apart, so 8 n κ ε·amp is a safe bound; a wrong term is O(1).
 #pragma once
 
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
 #include <Eigen/Eigenvalues>
 
+#include "core/aba.hpp"
 #include "core/crba.hpp"
 #include "core/random_chain.hpp"
 #include "core/rnea.hpp"
+#include "tests/support/matchers.hpp"
 
 namespace soadyn::test {
 
@@ -44,6 +52,25 @@ inline FdConditioning fd_conditioning(const Chain<double>& model, const VecX<dou
   VecX<double> bias(model.nv());
   bias_force(model, ws, q, v, bias);
   return {mass_matrix_condition_number(model, q), (tau.norm() + bias.norm()) / (tau - bias).norm()};
+}
+
+// A direct forward dynamics `solve(model, ws, q, v, tau, qdd)` (aba's
+// arguments) against ABA on the random states of seeds 1 to 3 of each model:
+// both solve 𝔐 β̇ = T̄ stably, so ‖β̇ − β̇_aba‖₂ / ‖β̇_aba‖₂ ≤ direct_tolerance.
+template <typename Solve>
+void expect_direct_solve_agrees_with_aba(const std::vector<Chain<double>>& models, Solve solve) {
+  for (const Chain<double>& model : models) {
+    Workspace<double> ws(model);
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      SCOPED_TRACE(model.name() + " seed " + std::to_string(seed));
+      const RandomState s = random_state(model, seed);
+      VecX<double> expected(model.nv()), actual(model.nv());
+      aba(model, ws, s.q, s.v, s.u, expected);
+      solve(model, ws, s.q, s.v, s.u, actual);
+      EXPECT_LE((actual - expected).norm() / expected.norm(),
+                fd_conditioning(model, s.q, s.v, s.u).direct_tolerance(model.nv(), kEps<double>));
+    }
+  }
 }
 
 }  // namespace soadyn::test
