@@ -72,6 +72,18 @@ void set_velocity_seed(MatX<S>& m, int nv) {
   m.middleCols(nv, nv).setIdentity();
 }
 
+// Stage 1 at the start state (θ, β): the seeds δθ = [I, 0, 0], δβ = [0, I, 0]
+// into ws.dq_stage, ws.dv_stage, and stage_acceleration from them.
+template <typename S>
+StateStatus start_stage_acceleration(const Chain<S>& model, DerivativesWorkspace<S>& ws,
+                                     const VecIn<S>& q, const VecIn<S>& v, const VecIn<S>& tau) {
+  const int nv = model.nv();
+  ws.dq_stage.setZero();
+  ws.dq_stage.leftCols(nv).setIdentity();
+  set_velocity_seed(ws.dv_stage, nv);
+  return stage_acceleration(model, ws, q, v, tau, ws.dq_stage, ws.dv_stage, ws.da_stage);
+}
+
 template <typename S>
 StateStatus fail(const StateStatus& status, StepDerivatives<S>& out) {
   const S nan = std::numeric_limits<S>::quiet_NaN();
@@ -110,12 +122,7 @@ StateStatus semi_implicit_euler_derivatives_checked(const Chain<S>& model,
                                                     StepDerivatives<S>& out) {
   check_inputs(model, q, v, tau, dt, out);
   const int nv = model.nv();
-  // (δθ, δβ) of the start state
-  ws.dq_stage.setZero();
-  ws.dq_stage.leftCols(nv).setIdentity();
-  set_velocity_seed(ws.dv_stage, nv);
-  const StateStatus status =
-      stage_acceleration(model, ws, q, v, tau, ws.dq_stage, ws.dv_stage, ws.da_stage);
+  const StateStatus status = start_stage_acceleration(model, ws, q, v, tau);
   if (!status.ok()) return fail(status, out);
   // β' = β + dt β̇
   out.v_next = v + dt * ws.fd.qdd;
@@ -131,11 +138,7 @@ StateStatus explicit_euler_derivatives_checked(const Chain<S>& model, Derivative
                                                const VecIn<S>& tau, S dt, StepDerivatives<S>& out) {
   check_inputs(model, q, v, tau, dt, out);
   const int nv = model.nv();
-  ws.dq_stage.setZero();
-  ws.dq_stage.leftCols(nv).setIdentity();
-  set_velocity_seed(ws.dv_stage, nv);
-  const StateStatus status =
-      stage_acceleration(model, ws, q, v, tau, ws.dq_stage, ws.dv_stage, ws.da_stage);
+  const StateStatus status = start_stage_acceleration(model, ws, q, v, tau);
   if (!status.ok()) return fail(status, out);
   // θ' = θ ⊕ dt β,  β' = β + dt β̇ (both from the start state)
   ws.v_stage = v;
@@ -152,13 +155,8 @@ StateStatus rk4_derivatives_checked(const Chain<S>& model, DerivativesWorkspace<
   check_inputs(model, q, v, tau, dt, out);
   const int nv = model.nv();
   // Stage 1 at (θ, β).
-  ws.q_stage = q;
   ws.v_stage = v;
-  ws.dq_stage.setZero();
-  ws.dq_stage.leftCols(nv).setIdentity();
-  set_velocity_seed(ws.dv_stage, nv);
-  StateStatus status = stage_acceleration(model, ws, ws.q_stage, ws.v_stage, tau, ws.dq_stage,
-                                          ws.dv_stage, ws.da_stage);
+  StateStatus status = start_stage_acceleration(model, ws, q, v, tau);
   if (!status.ok()) return fail(status, out);
   ws.v_sum = ws.v_stage;
   ws.dv_sum = ws.dv_stage;
