@@ -14,6 +14,7 @@
 #include "core/rnea.hpp"
 #include "io/model_file.hpp"
 #include "parallel/rollout.hpp"
+#include "tests/support/state_batch.hpp"
 #include "tests/support/test_models.hpp"
 
 namespace soadyn {
@@ -23,21 +24,10 @@ Chain<double> panda() {
   return load_model(test::model_path("panda.urdf"));
 }
 
-struct Batch {
-  std::vector<double> q, v;
-};
+using test::random_state_batch;
+using test::StateBatch;
 
-Batch random_batch(const Chain<double>& m, int B, std::uint64_t seed, double speed) {
-  Batch b;
-  for (int i = 0; i < B; ++i) {
-    const RandomState s = random_state(m, seed + static_cast<std::uint64_t>(i), speed);
-    b.q.insert(b.q.end(), s.q.data(), s.q.data() + m.nq());
-    b.v.insert(b.v.end(), s.v.data(), s.v.data() + m.nv());
-  }
-  return b;
-}
-
-std::string message_of(const Chain<double>& m, const Batch& b, int B, const Controls& c,
+std::string message_of(const Chain<double>& m, const StateBatch& b, int B, const Controls& c,
                        const RolloutOptions& o) {
   try {
     rollout(m, B, b.q.data(), b.v.data(), c, o);
@@ -52,7 +42,7 @@ std::string message_of(const Chain<double>& m, const Batch& b, int B, const Cont
 TEST(RolloutControlLaw, EveryTermTogetherMatchesTheLawByHand) {
   const Chain<double> m = panda();
   const int B = 5, T = 2, n = 7;
-  const Batch b = random_batch(m, B, 3, 1.0);
+  const StateBatch b = random_state_batch(m, B, 3, 1.0);
   std::vector<double> u_ff(B * T * n), q_ref(B * n), v_ref(n), kp(B * n), kd(n);
   for (size_t i = 0; i < u_ff.size(); ++i) u_ff[i] = 0.5 * std::sin(double(i));
   for (size_t i = 0; i < q_ref.size(); ++i) q_ref[i] = b.q[i] + 0.1 * std::cos(double(i));
@@ -103,7 +93,7 @@ TEST(RolloutControlLaw, EveryTermTogetherMatchesTheLawByHand) {
 TEST(RolloutControlLaw, SignalLayoutsAreInterchangeable) {
   const Chain<double> m = panda();
   const int B = 3, T = 20, n = 7;
-  const Batch b = random_batch(m, B, 9, 0.5);
+  const StateBatch b = random_state_batch(m, B, 9, 0.5);
   const std::vector<double> ref = {0.1, -0.2, 0.3, -1.5, 0.2, 1.0, 0.4}, gain(n, 30.0);
   std::vector<double> ref_b, ref_bt, gain_b;
   for (int s = 0; s < B; ++s) {
@@ -131,7 +121,7 @@ TEST(RolloutControlLaw, SignalLayoutsAreInterchangeable) {
 TEST(RolloutControlLaw, EffortLimitClipsAndCountsEveryStep) {
   const Chain<double> m = panda();
   const int B = 2, T = 10, n = 7;
-  const Batch b = random_batch(m, B, 5, 0.5);
+  const StateBatch b = random_state_batch(m, B, 5, 0.5);
   std::vector<double> big(B * T * n, 0.0), at_limit(B * T * n, 0.0);
   for (int t = 0; t < T; ++t) {
     big[size_t(t * n + 0)] = 1e4;
@@ -218,7 +208,7 @@ TEST(RolloutControlLaw, PdPullsSphericalJointsOntoTheReferenceRotation) {
 TEST(RolloutControlLaw, ResultsAreBitwiseIdenticalForEveryThreadCount) {
   const Chain<double> m = panda();
   const int B = 203, T = 30, n = 7;  // 203: not a multiple of any block or lane width
-  const Batch b = random_batch(m, B, 17, 1.0);
+  const StateBatch b = random_state_batch(m, B, 17, 1.0);
   std::vector<double> u(B * T * n), kp(B * n, 300.0), kd(n, 5.0);
   for (size_t i = 0; i < u.size(); ++i) u[i] = 40.0 * std::sin(0.7 * double(i));
   Controls c;
@@ -253,7 +243,7 @@ TEST(RolloutControlLaw, ResultsAreBitwiseIdenticalForEveryThreadCount) {
 TEST(RolloutControlLaw, BadLawsAreRefusedNamingArgumentAndIndex) {
   const Chain<double> m = panda();
   const int B = 2, n = 7;
-  const Batch b = random_batch(m, B, 1, 0.5);
+  const StateBatch b = random_state_batch(m, B, 1, 0.5);
   RolloutOptions o;
   o.steps = 3;
   std::vector<double> q_ref(B * n, 0.0), kp(n, 10.0), kd(B * n, 1.0);

@@ -14,12 +14,14 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "core/kinematics.hpp"
 #include "core/random_chain.hpp"
 #include "io/model_file.hpp"
 #include "parallel/rollout.hpp"
+#include "tests/support/state_batch.hpp"
 #include "tests/support/test_models.hpp"
 
 namespace soadyn {
@@ -71,11 +73,9 @@ struct PandaRollout {
   std::vector<double> q, v;
   RolloutOptions o;
   PandaRollout() {
-    for (int i = 0; i < B; ++i) {
-      const RandomState s = random_state(m, 500 + static_cast<std::uint64_t>(i), 1.0);
-      q.insert(q.end(), s.q.data(), s.q.data() + m.nq());
-      v.insert(v.end(), s.v.data(), s.v.data() + m.nv());
-    }
+    test::StateBatch start = test::random_state_batch(m, B, 500, 1.0);
+    q = std::move(start.q);
+    v = std::move(start.v);
     o.steps = 12;
     o.record_every = 5;  // records after steps 5, 10 and 12
     o.record_frames = {m.find_frame("panda_hand"), m.find_frame("panda_hand_tcp"),

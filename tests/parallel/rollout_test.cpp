@@ -11,6 +11,7 @@
 #include "core/kinematics.hpp"
 #include "core/random_chain.hpp"
 #include "io/model_file.hpp"
+#include "tests/support/state_batch.hpp"
 #include "tests/support/test_models.hpp"
 
 namespace soadyn {
@@ -28,19 +29,8 @@ Chain<double> undamped(const Chain<double>& m) {
   return b.gravity(m.gravity()).build();
 }
 
-struct Batch {
-  std::vector<double> q, v;
-};
-
-Batch random_batch(const Chain<double>& m, int B, std::uint64_t seed, double speed) {
-  Batch b;
-  for (int i = 0; i < B; ++i) {
-    const RandomState s = random_state(m, seed + static_cast<std::uint64_t>(i), speed);
-    b.q.insert(b.q.end(), s.q.data(), s.q.data() + m.nq());
-    b.v.insert(b.v.end(), s.v.data(), s.v.data() + m.nv());
-  }
-  return b;
-}
+using test::random_state_batch;
+using test::StateBatch;
 
 // Total energy ½ vᵀ𝔐v + Σ m g·(−c) of one state, from the reference algorithms.
 double energy(const Chain<double>& m, const VecX<double>& q, const VecX<double>& v) {
@@ -56,7 +46,7 @@ double energy(const Chain<double>& m, const VecX<double>& q, const VecX<double>&
   return 0.5 * v.dot(M * v) + potential;
 }
 
-double energy_drift(const Chain<double>& m, const Batch& b, Integrator integ, double dt,
+double energy_drift(const Chain<double>& m, const StateBatch& b, Integrator integ, double dt,
                     int steps) {
   RolloutOptions o;
   o.dt = dt;
@@ -73,7 +63,7 @@ double energy_drift(const Chain<double>& m, const Batch& b, Integrator integ, do
 
 TEST(Rollout, Rk4EnergyDriftShrinksLikeDtToTheFourth) {
   const Chain<double> m = undamped(panda());
-  const Batch b = random_batch(m, 1, 5, 1.0);
+  const StateBatch b = random_state_batch(m, 1, 5, 1.0);
   // Same horizon (0.5 s) at dt and dt/2: a fourth-order method's error falls ~16×.
   const double coarse = energy_drift(m, b, Integrator::kRk4, 2e-3, 250);
   const double fine = energy_drift(m, b, Integrator::kRk4, 1e-3, 500);
@@ -133,7 +123,7 @@ TEST(Rollout, SemiImplicitEulerEnergyStaysBoundedOverTenThousandSteps) {
 
 TEST(Rollout, OneSemiImplicitStepMatchesTheReferenceByHand) {
   const Chain<double> m = panda();
-  const Batch b = random_batch(m, 3, 21, 1.0);
+  const StateBatch b = random_state_batch(m, 3, 21, 1.0);
   std::vector<double> tau(3 * 1 * 7);
   for (size_t i = 0; i < tau.size(); ++i) tau[i] = 0.1 * double(i % 7) - 0.2;
   RolloutOptions o;
@@ -162,7 +152,7 @@ TEST(Rollout, OneSemiImplicitStepMatchesTheReferenceByHand) {
 TEST(Rollout, ResultsAreBitwiseIdenticalForEveryThreadCountAndBackend) {
   const Chain<double> m = panda();
   const int B = 203;  // not a multiple of any block or lane width
-  const Batch b = random_batch(m, B, 100, 1.0);
+  const StateBatch b = random_state_batch(m, B, 100, 1.0);
   RolloutOptions o;
   o.steps = 20;
   o.integrator = Integrator::kRk4;
@@ -214,7 +204,7 @@ TEST(Rollout, PdControllerWithGravityCompensationHoldsASetpoint) {
 TEST(Rollout, ADivergingTrajectoryIsFlaggedAndTheOthersAreUnaffected) {
   const Chain<double> m = panda();
   const int B = 5, T = 200;
-  const Batch b = random_batch(m, B, 7, 0.5);
+  const StateBatch b = random_state_batch(m, B, 7, 0.5);
   std::vector<double> tau(static_cast<size_t>(B * T * 7), 0.0);
   for (int t = 0; t < T; ++t)
     tau[static_cast<size_t>((2 * T + t) * 7 + 6)] = 1e9;  // trajectory 2, last joint
@@ -241,7 +231,7 @@ TEST(Rollout, ADivergingTrajectoryIsFlaggedAndTheOthersAreUnaffected) {
 
 TEST(Rollout, RecordEveryKeepsTheRequestedStepsAndTheFinalStateAgrees) {
   const Chain<double> m = panda();
-  const Batch b = random_batch(m, 4, 3, 1.0);
+  const StateBatch b = random_state_batch(m, 4, 3, 1.0);
   RolloutOptions o;
   o.steps = 10;
   o.record_every = 3;
@@ -267,7 +257,7 @@ TEST(Rollout, RecordEveryKeepsTheRequestedStepsAndTheFinalStateAgrees) {
 
 TEST(Rollout, TheCallbackSeesTheWholeBatchEveryStep) {
   const Chain<double> m = panda();
-  const Batch b = random_batch(m, 6, 11, 0.2);
+  const StateBatch b = random_state_batch(m, 6, 11, 0.2);
   int calls = 0;
   Controls c;
   c.callback = [&](const BatchView& view) {
@@ -285,7 +275,7 @@ TEST(Rollout, TheCallbackSeesTheWholeBatchEveryStep) {
 
 TEST(Rollout, Float32FollowsFloat64OnAShortHorizon) {
   const Chain<double> m = panda();
-  const Batch b = random_batch(m, 8, 31, 1.0);
+  const StateBatch b = random_state_batch(m, 8, 31, 1.0);
   RolloutOptions o;
   o.steps = 100;
   o.record_every = 0;
@@ -300,7 +290,7 @@ TEST(Rollout, Float32FollowsFloat64OnAShortHorizon) {
 TEST(Rollout, SimdAndReferencePathsAgreeStepByStep) {
   const Chain<double> m = panda();
   const int B = 37;
-  const Batch b = random_batch(m, B, 41, 1.0);
+  const StateBatch b = random_state_batch(m, B, 41, 1.0);
   for (Integrator integ : {Integrator::kSemiImplicitEuler, Integrator::kRk4}) {
     SCOPED_TRACE(std::string(integrator_name(integ)));
     RolloutOptions o;
@@ -323,7 +313,7 @@ TEST(Rollout, SimdAndReferencePathsAgreeStepByStep) {
 
 TEST(Rollout, BadArgumentsGetClearErrors) {
   const Chain<double> m = panda();
-  const Batch b = random_batch(m, 2, 1, 1.0);
+  const StateBatch b = random_state_batch(m, 2, 1, 1.0);
   RolloutOptions o;
   o.dt = 0;
   EXPECT_THROW(rollout(m, 2, b.q.data(), b.v.data(), Controls{}, o), InputError);
