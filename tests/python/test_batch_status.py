@@ -9,16 +9,10 @@ import numpy as np
 import pytest
 
 import soadyn
+from support import MODELS, BAD
 
-MODELS = os.environ.get("SOADYN_MODELS_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "models"))
-BAD = os.path.join(os.path.dirname(__file__), "..", "data", "bad")
 
 NON_FINITE, TINY_JOINT_INERTIA = 1, 3  # core/status.hpp Failure codes
-
-
-@pytest.fixture(scope="module")
-def panda():
-    return soadyn.Model.from_urdf(os.path.join(MODELS, "panda.urdf"))
 
 
 def panda_batch(panda, batch, seed=0):

@@ -5,21 +5,7 @@ import numpy as np
 import pytest
 
 import soadyn
-
-MODELS = os.environ.get("SOADYN_MODELS_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "models"))
-
-
-@pytest.fixture(scope="module")
-def panda():
-    return soadyn.Model.from_urdf(os.path.join(MODELS, "panda.urdf"))
-
-
-def random_states(model, batch, seed=0):
-    rng = np.random.default_rng(seed)
-    q = rng.uniform(-1.5, 1.5, (batch, model.nq))
-    v = rng.uniform(-1, 1, (batch, model.nv))
-    u = rng.uniform(-5, 5, (batch, model.nv))
-    return q, v, u
+from support import MODELS, random_states
 
 
 def test_model_sizes_and_joint_order(panda):

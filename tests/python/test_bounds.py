@@ -15,18 +15,12 @@ from numpy.lib.stride_tricks import as_strided
 
 import soadyn
 
-MODELS = os.environ.get("SOADYN_MODELS_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "models"))
 HUGE = 2**32 + 2  # rows: int(HUGE) wraps to 2
 HUGE_BYTES = HUGE * 7 * 8  # 240 GB as float64
 
 needs_less_memory = pytest.mark.skipif(
     os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE") >= HUGE_BYTES,
     reason="the machine could hold the 240 GB array")
-
-
-@pytest.fixture(scope="module")
-def panda():
-    return soadyn.Model.from_urdf(os.path.join(MODELS, "panda.urdf"))
 
 
 @pytest.fixture

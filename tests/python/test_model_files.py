@@ -11,9 +11,8 @@ import numpy as np
 import pytest
 
 import soadyn
+from support import MODELS, DATA
 
-MODELS = os.environ.get("SOADYN_MODELS_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "models"))
-DATA = os.path.join(os.path.dirname(__file__), "..", "data")
 FINGERS = os.path.join(DATA, "panda_fingers.urdf")
 
 
@@ -21,11 +20,6 @@ def states(model, batch=16, seed=0):
     rng = np.random.default_rng(seed)
     q = rng.uniform(-1, 1, (batch, model.nq))
     return q, rng.uniform(-1, 1, (batch, model.nv)), rng.uniform(-5, 5, (batch, model.nv))
-
-
-@pytest.fixture(scope="module")
-def panda():
-    return soadyn.Model.from_urdf(os.path.join(MODELS, "panda.urdf"))
 
 
 def test_tip_welds_the_fingers_of_the_standard_franka_urdf(panda):

@@ -1,17 +1,9 @@
 """soadyn.rollout(..., out=res): results written in place into the caller's arrays."""
-import os
 
 import numpy as np
 import pytest
 
 import soadyn
-
-MODELS = os.environ.get("SOADYN_MODELS_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "models"))
-
-
-@pytest.fixture(scope="module")
-def panda():
-    return soadyn.Model.from_urdf(os.path.join(MODELS, "panda.urdf"))
 
 
 def test_a_thousand_calls_keep_every_array_and_its_address(panda):

@@ -11,13 +11,7 @@ import numpy as np
 import pytest
 
 import soadyn
-
-MODELS = os.environ.get("SOADYN_MODELS_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "models"))
-
-
-@pytest.fixture(scope="module")
-def panda():
-    return soadyn.Model.from_urdf(os.path.join(MODELS, "panda.urdf"))
+from support import MODELS
 
 
 def states(B, seed):

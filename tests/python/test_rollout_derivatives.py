@@ -1,19 +1,11 @@
 """soadyn.rollout(..., derivatives=True): A (B, T, 2nv, 2nv) and B (B, T, 2nv, nv),
 each step's linearisation, against central differences of one rollout step from the
 recorded state; the steps of a failed trajectory NaN; what it refuses."""
-import os
 
 import numpy as np
 import pytest
 
 import soadyn
-
-MODELS = os.environ.get("SOADYN_MODELS_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "models"))
-
-
-@pytest.fixture(scope="module")
-def panda():
-    return soadyn.Model.from_urdf(os.path.join(MODELS, "panda.urdf"))
 
 
 def trajectories(model, batch, steps, seed=0):

@@ -5,20 +5,13 @@ rollout's has w >= 0 and fk's is Eigen's), the velocities against a central fini
 of model.fk along the recorded v (h = 1e-6 on the Panda's revolute joints: truncation h^2 |v|^3
 and rounding eps / h, both below 1e-8; tolerance 1e-7 relative to 1 + |V|).
 """
-import os
 
 import numpy as np
 import pytest
 
 import soadyn
 
-MODELS = os.environ.get("SOADYN_MODELS_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "models"))
 FRAMES = ["panda_hand", "panda_hand_tcp", "panda_link0"]
-
-
-@pytest.fixture(scope="module")
-def panda():
-    return soadyn.Model.from_urdf(os.path.join(MODELS, "panda.urdf"))
 
 
 def rotation(quat):

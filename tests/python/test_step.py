@@ -1,17 +1,9 @@
 """model.step: one batched time step, the rollout's own, checked by hand against model.fd."""
-import os
 
 import numpy as np
 import pytest
 
 import soadyn
-
-MODELS = os.environ.get("SOADYN_MODELS_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "models"))
-
-
-@pytest.fixture(scope="module")
-def panda():
-    return soadyn.Model.from_urdf(os.path.join(MODELS, "panda.urdf"))
 
 
 def states(B, seed):
