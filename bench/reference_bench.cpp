@@ -40,37 +40,32 @@ Fixture& fixture(const std::string& key) {
   return bench::cached_fixture<Fixture>(key);
 }
 
-void BM_Rnea_Reference(benchmark::State& state, Fixture& f) {
-  for (auto _ : state) {
-    rnea(f.model, f.ws, f.s.q, f.s.v, f.s.u, f.tau);
-    benchmark::DoNotOptimize(f.tau.data());
-    benchmark::ClobberMemory();
-  }
-  state.SetItemsProcessed(state.iterations());
+// One call of an algorithm on the fixture's state; returns its output for DoNotOptimize.
+using Call = const double* (*)(Fixture&);
+
+const double* call_rnea(Fixture& f) {
+  rnea(f.model, f.ws, f.s.q, f.s.v, f.s.u, f.tau);
+  return f.tau.data();
+}
+const double* call_crba(Fixture& f) {
+  crba(f.model, f.ws, f.s.q, f.mass_matrix);
+  return f.mass_matrix.data();
+}
+const double* call_aba(Fixture& f) {
+  aba(f.model, f.ws, f.s.q, f.s.v, f.s.u, f.qdd);
+  return f.qdd.data();
+}
+const double* call_cholesky_fd(Fixture& f) {
+  cholesky_fd(f.model, f.ws, f.s.q, f.s.v, f.s.u, f.qdd);
+  return f.qdd.data();
 }
 
-void BM_Crba_Reference(benchmark::State& state, Fixture& f) {
+// The timed loop of every benchmark here (kCall is a template argument, so the
+// call is direct and inlinable, as if written out in the loop).
+template <Call kCall>
+void timed_loop(benchmark::State& state, Fixture& f) {
   for (auto _ : state) {
-    crba(f.model, f.ws, f.s.q, f.mass_matrix);
-    benchmark::DoNotOptimize(f.mass_matrix.data());
-    benchmark::ClobberMemory();
-  }
-  state.SetItemsProcessed(state.iterations());
-}
-
-void BM_Aba_Reference(benchmark::State& state, Fixture& f) {
-  for (auto _ : state) {
-    aba(f.model, f.ws, f.s.q, f.s.v, f.s.u, f.qdd);
-    benchmark::DoNotOptimize(f.qdd.data());
-    benchmark::ClobberMemory();
-  }
-  state.SetItemsProcessed(state.iterations());
-}
-
-void BM_CholeskyFd_Reference(benchmark::State& state, Fixture& f) {
-  for (auto _ : state) {
-    cholesky_fd(f.model, f.ws, f.s.q, f.s.v, f.s.u, f.qdd);
-    benchmark::DoNotOptimize(f.qdd.data());
+    benchmark::DoNotOptimize(kCall(f));
     benchmark::ClobberMemory();
   }
   state.SetItemsProcessed(state.iterations());
@@ -80,10 +75,10 @@ using BenchFn = void (*)(benchmark::State&, Fixture&);
 
 void register_all() {
   const std::pair<const char*, BenchFn> algorithms[] = {
-      {"BM_Rnea_Reference", BM_Rnea_Reference},
-      {"BM_Crba_Reference", BM_Crba_Reference},
-      {"BM_Aba_Reference", BM_Aba_Reference},
-      {"BM_CholeskyFd_Reference", BM_CholeskyFd_Reference},
+      {"BM_Rnea_Reference", timed_loop<call_rnea>},
+      {"BM_Crba_Reference", timed_loop<call_crba>},
+      {"BM_Aba_Reference", timed_loop<call_aba>},
+      {"BM_CholeskyFd_Reference", timed_loop<call_cholesky_fd>},
   };
   for (const auto& [name, fn] : algorithms) {
     for (const char* arm : {"panda", "ur5"}) {
