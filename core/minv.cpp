@@ -25,6 +25,19 @@ void apply_tau_bar(const Workspace<S>& ws, int i, JointMatrix<S>& X) {
   X -= ws.G[i] * HX;
 }
 
+// Column block b of the ψ recursion, towards the base (paper: i = k+1 … n):
+// X = ψ(i, k+1) K(k+1, k) for links a = b−1 … 0, starting from G(b) and
+// stepping with ψ(i+1, i) = φ(i+1, i) τ̄(i); visit(a, X) reads each X.
+template <typename S, typename Visit>
+void psi_column_to_base(const Workspace<S>& ws, int b, Visit visit) {
+  JointMatrix<S> X = ws.G[b];
+  for (int a = b - 1; a >= 0; --a) {
+    X = ws.X[a + 1].force_block_to_parent(X);
+    visit(a, X);
+    apply_tau_bar(ws, a, X);
+  }
+}
+
 }  // namespace
 
 template <typename S>
@@ -35,15 +48,11 @@ void inverse_innovations_factor(const Chain<S>& model, const Workspace<S>& ws,
   for (int b = 0; b < model.n_links(); ++b) {
     const Joint<S>& jb = model.link(b).joint;
     factor_inverse.block(jb.iv, jb.iv, jb.nv, jb.nv).setIdentity();
-    JointMatrix<S> X = ws.G[b];
-    // towards the base (paper: i = k+1 … n): X = ψ(i, k+1) K(k+1, k),
-    // [I − HψK](i, k) = −H(i) X, then ψ(i+1, i) = φ(i+1, i) τ̄(i)
-    for (int a = b - 1; a >= 0; --a) {
+    // [I − HψK](i, k) = −H(i) ψ(i, k+1) K(k+1, k)
+    psi_column_to_base(ws, b, [&](int a, const JointMatrix<S>& X) {
       const Joint<S>& ja = model.link(a).joint;
-      X = ws.X[a + 1].force_block_to_parent(X);
       factor_inverse.block(ja.iv, jb.iv, ja.nv, jb.nv) = -(ws.H[a].transpose() * X);
-      apply_tau_bar(ws, a, X);
-    }
+    });
   }
 }
 
@@ -75,18 +84,15 @@ void mass_matrix_inverse(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>
     // ϒ(k) = τ̄*(k) ϒ⁺(k) τ̄(k) + H*(k) D⁻¹(k) H(k)
     Upsilon = tau_bar.transpose() * Upsilon_plus * tau_bar + H * ws.Dinv[i] * H.transpose();
   }
-  // Off-diagonal blocks, column by column (as in inverse_innovations_factor).
+  // Off-diagonal blocks, column by column (the walk of inverse_innovations_factor).
   for (int b = 0; b < n; ++b) {
     const Joint<S>& jb = model.link(b).joint;
-    JointMatrix<S> X = ws.G[b];
-    // towards the base: X = ψ(i, k+1) K(k+1, k),  𝔐⁻¹(i, k) = Z(i) X = 𝔐⁻¹*(k, i)
-    for (int a = b - 1; a >= 0; --a) {
+    // 𝔐⁻¹(i, k) = Z(i) ψ(i, k+1) K(k+1, k) = 𝔐⁻¹*(k, i)
+    psi_column_to_base(ws, b, [&](int a, const JointMatrix<S>& X) {
       const Joint<S>& ja = model.link(a).joint;
-      X = ws.X[a + 1].force_block_to_parent(X);
       minv.block(ja.iv, jb.iv, ja.nv, jb.nv) = ws.Z_minv[a].transpose() * X;
       minv.block(jb.iv, ja.iv, jb.nv, ja.nv) = minv.block(ja.iv, jb.iv, ja.nv, jb.nv).transpose();
-      apply_tau_bar(ws, a, X);
-    }
+    });
   }
 }
 
