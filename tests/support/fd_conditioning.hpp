@@ -1,7 +1,7 @@
 // How accurately a forward dynamics solve can agree with another one: the
 // conditioning of 𝔐 β̇ = T̄ = T − 𝔆 at a state, for tolerances of the
 // cross-method tests (tests/core/{forward_dynamics,cg_fd,innovations,minv,
-// armstrong}_test.cpp).
+// armstrong}_test.cpp) and of the derivative tests that solve with 𝔐.
 //
 // A backward-stable solve (ABA, Cholesky, the innovations or 𝔐⁻¹ routes)
 // returns β̇ with ‖Δβ̇‖/‖β̇‖ ≲ c n κ ε relative to the exact β̇ of its computed
@@ -11,11 +11,19 @@
 // apart, so 8 n κ ε·amp is a safe bound; a wrong term is O(1).
 #pragma once
 
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
 #include <Eigen/Eigenvalues>
 
+#include "core/aba.hpp"
 #include "core/crba.hpp"
 #include "core/random_chain.hpp"
 #include "core/rnea.hpp"
+#include "tests/support/matchers.hpp"
 
 namespace soadyn::test {
 
@@ -29,16 +37,40 @@ struct FdConditioning {
   }
 };
 
-inline FdConditioning fd_conditioning(const Chain<double>& model, const VecX<double>& q,
-                                      const VecX<double>& v, const VecX<double>& tau) {
+// κ₂(𝔐(θ)) = λ_max / λ_min of the CRB mass matrix.
+inline double mass_matrix_condition_number(const Chain<double>& model, const VecX<double>& q) {
   Workspace<double> ws(model);
   MatX<double> m(model.nv(), model.nv());
   crba(model, ws, q, m);
   const Eigen::SelfAdjointEigenSolver<MatX<double>> eig(m);
+  return eig.eigenvalues().maxCoeff() / eig.eigenvalues().minCoeff();
+}
+
+inline FdConditioning fd_conditioning(const Chain<double>& model, const VecX<double>& q,
+                                      const VecX<double>& v, const VecX<double>& tau) {
+  Workspace<double> ws(model);
   VecX<double> bias(model.nv());
   bias_force(model, ws, q, v, bias);
-  return {eig.eigenvalues().maxCoeff() / eig.eigenvalues().minCoeff(),
-          (tau.norm() + bias.norm()) / (tau - bias).norm()};
+  return {mass_matrix_condition_number(model, q), (tau.norm() + bias.norm()) / (tau - bias).norm()};
+}
+
+// A direct forward dynamics `solve(model, ws, q, v, tau, qdd)` (aba's
+// arguments) against ABA on the random states of seeds 1 to 3 of each model:
+// both solve 𝔐 β̇ = T̄ stably, so ‖β̇ − β̇_aba‖₂ / ‖β̇_aba‖₂ ≤ direct_tolerance.
+template <typename Solve>
+void expect_direct_solve_agrees_with_aba(const std::vector<Chain<double>>& models, Solve solve) {
+  for (const Chain<double>& model : models) {
+    Workspace<double> ws(model);
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      SCOPED_TRACE(model.name() + " seed " + std::to_string(seed));
+      const RandomState s = random_state(model, seed);
+      VecX<double> expected(model.nv()), actual(model.nv());
+      aba(model, ws, s.q, s.v, s.u, expected);
+      solve(model, ws, s.q, s.v, s.u, actual);
+      EXPECT_LE((actual - expected).norm() / expected.norm(),
+                fd_conditioning(model, s.q, s.v, s.u).direct_tolerance(model.nv(), kEps<double>));
+    }
+  }
 }
 
 }  // namespace soadyn::test
