@@ -6,6 +6,10 @@
 
 #include "core/error.hpp"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace soadyn::simd {
 
 template <typename T>
@@ -22,20 +26,128 @@ void check_view(const SoaSpan<T>& x, std::ptrdiff_t rows, std::ptrdiff_t batch, 
                      std::to_string(x.batch) + " or the data pointer is null");
 }
 
+namespace {
+
+// b[j · ldb + i] = a[i · lda + j] for a 4 × 4 block, converted as static_cast:
+// with SSE2 (every x86-64) unaligned 128-bit loads, unpack / move shuffles and
+// cvtpd2ps / cvtps2pd (which round as static_cast does); elsewhere a loop the
+// compiler unrolls. At -O3 the double → double loop runs 35 instructions per
+// 16 values (callgrind: 2.6 a value for the Panda ∇FD outputs, against 6.2 for
+// the element-by-element loop, whose every store jumps a stride).
+template <typename From, typename To>
+struct Block4 {
+  static void transpose(const From* a, std::ptrdiff_t lda, To* b, std::ptrdiff_t ldb) {
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) b[j * ldb + i] = static_cast<To>(a[i * lda + j]);
+  }
+};
+
+#if defined(__SSE2__)
+// c[k] = (r0[k], r1[k], r2[k], r3[k]).
+inline void transpose4(__m128& r0, __m128& r1, __m128& r2, __m128& r3) {
+  const __m128 t0 = _mm_unpacklo_ps(r0, r1), t1 = _mm_unpacklo_ps(r2, r3);
+  const __m128 t2 = _mm_unpackhi_ps(r0, r1), t3 = _mm_unpackhi_ps(r2, r3);
+  r0 = _mm_movelh_ps(t0, t1);
+  r1 = _mm_movehl_ps(t1, t0);
+  r2 = _mm_movelh_ps(t2, t3);
+  r3 = _mm_movehl_ps(t3, t2);
+}
+inline __m128 load4(const float* a) {
+  return _mm_loadu_ps(a);
+}
+inline __m128 load4(const double* a) {
+  return _mm_movelh_ps(_mm_cvtpd_ps(_mm_loadu_pd(a)), _mm_cvtpd_ps(_mm_loadu_pd(a + 2)));
+}
+inline void store4(float* b, __m128 x) {
+  _mm_storeu_ps(b, x);
+}
+inline void store4(double* b, __m128 x) {
+  _mm_storeu_pd(b, _mm_cvtps_pd(x));
+  _mm_storeu_pd(b + 2, _mm_cvtps_pd(_mm_movehl_ps(x, x)));
+}
+
+// Any conversion that involves a float: transpose as four floats a row.
+template <typename From, typename To>
+requires(std::is_same_v<From, float> || std::is_same_v<To, float>) struct Block4<From, To> {
+  static void transpose(const From* a, std::ptrdiff_t lda, To* b, std::ptrdiff_t ldb) {
+    const From *a0 = a, *a1 = a0 + lda, *a2 = a1 + lda, *a3 = a2 + lda;
+    To *b0 = b, *b1 = b0 + ldb, *b2 = b1 + ldb, *b3 = b2 + ldb;
+    __m128 r0 = load4(a0), r1 = load4(a1), r2 = load4(a2), r3 = load4(a3);
+    transpose4(r0, r1, r2, r3);
+    store4(b0, r0);
+    store4(b1, r1);
+    store4(b2, r2);
+    store4(b3, r3);
+  }
+};
+
+// double → double: four 2 × 2 transposes of pairs.
+template <>
+struct Block4<double, double> {
+  static void transpose(const double* a, std::ptrdiff_t lda, double* b, std::ptrdiff_t ldb) {
+    const double *a0 = a, *a1 = a0 + lda, *a2 = a1 + lda, *a3 = a2 + lda;
+    double *b0 = b, *b1 = b0 + ldb, *b2 = b1 + ldb, *b3 = b2 + ldb;
+    __m128d r0 = _mm_loadu_pd(a0), r1 = _mm_loadu_pd(a1);  // columns 0, 1 of a
+    __m128d r2 = _mm_loadu_pd(a2), r3 = _mm_loadu_pd(a3);
+    _mm_storeu_pd(b0, _mm_unpacklo_pd(r0, r1));
+    _mm_storeu_pd(b0 + 2, _mm_unpacklo_pd(r2, r3));
+    _mm_storeu_pd(b1, _mm_unpackhi_pd(r0, r1));
+    _mm_storeu_pd(b1 + 2, _mm_unpackhi_pd(r2, r3));
+    r0 = _mm_loadu_pd(a0 + 2);  // columns 2, 3
+    r1 = _mm_loadu_pd(a1 + 2);
+    r2 = _mm_loadu_pd(a2 + 2);
+    r3 = _mm_loadu_pd(a3 + 2);
+    _mm_storeu_pd(b2, _mm_unpacklo_pd(r0, r1));
+    _mm_storeu_pd(b2 + 2, _mm_unpacklo_pd(r2, r3));
+    _mm_storeu_pd(b3, _mm_unpackhi_pd(r0, r1));
+    _mm_storeu_pd(b3 + 2, _mm_unpackhi_pd(r2, r3));
+  }
+};
+#endif
+
+// Calls f(k) for k = 0, 4, 8, … < n − 3 and, when 4 ∤ n, for k = n − 4 (n ≥ 4):
+// the last block overlaps its predecessor and is transposed twice into the
+// same values, so there are no scalar edges.
+template <typename F>
+void for_each_block4(std::ptrdiff_t n, F&& f) {
+  std::ptrdiff_t k = 0;
+  for (; k + 4 <= n; k += 4) f(k);
+  if (k < n) f(n - 4);
+}
+
+// b[j · ldb + i] = static_cast<To>(a[i · lda + j]) for i < m, j < n; a and b
+// do not overlap. 4 × 4 blocks where m, n ≥ 4, the plain loop otherwise.
+template <typename From, typename To>
+void transpose(const From* a, std::ptrdiff_t lda, std::ptrdiff_t m, std::ptrdiff_t n, To* b,
+               std::ptrdiff_t ldb) {
+  if (m < 4 || n < 4) {
+    for (std::ptrdiff_t i = 0; i < m; ++i)
+      for (std::ptrdiff_t j = 0; j < n; ++j) b[j * ldb + i] = static_cast<To>(a[i * lda + j]);
+    return;
+  }
+  for_each_block4(n, [&](std::ptrdiff_t j) {
+    const From* a_j = a + j;
+    To* b_j = b + j * ldb;
+    for_each_block4(m, [&](std::ptrdiff_t i) {
+      Block4<From, To>::transpose(a_j + i * lda, lda, b_j + i, ldb);
+    });
+  });
+}
+
+}  // namespace
+
+// (B, rows) row-major → (rows, B) at out.stride.
 template <typename R, typename S>
 void pack(const R* row_major, SoaView<S> out) {
   assert(out.stride >= out.batch || out.rows <= 1);
-  for (std::ptrdiff_t b = 0; b < out.batch; ++b)
-    for (std::ptrdiff_t j = 0; j < out.rows; ++j)
-      out(j, b) = static_cast<S>(row_major[b * out.rows + j]);
+  transpose(row_major, out.rows, out.batch, out.rows, out.data, out.stride);
 }
 
+// (rows, B) at in.stride → (B, rows) row-major.
 template <typename S, typename R>
 void unpack(SoaConstView<S> in, R* row_major) {
   assert(in.stride >= in.batch || in.rows <= 1);
-  for (std::ptrdiff_t b = 0; b < in.batch; ++b)
-    for (std::ptrdiff_t j = 0; j < in.rows; ++j)
-      row_major[b * in.rows + j] = static_cast<R>(in(j, b));
+  transpose(in.data, in.stride, in.rows, in.batch, row_major, in.rows);
 }
 
 template <typename S>

@@ -59,6 +59,11 @@ using SoaConstView = SoaSpan<const S>;
 template <typename T>
 void check_view(const SoaSpan<T>& x, std::ptrdiff_t rows, std::ptrdiff_t batch, const char* what);
 
+// pack and unpack are transposes in 4 × 4 blocks (SSE2 shuffles on x86-64;
+// a last block overlapping its predecessor where 4 ∤ rows or 4 ∤ B; the plain
+// loop when rows < 4 or B < 4): exact, conversions as static_cast, O(rows · B),
+// no allocation. The row-major and the SoA memory must not overlap.
+//
 // Copies batch-first row-major (B, rows) values into `out` (out.batch = B),
 // converting them to S (R is float or double). Writes only lanes [0, B).
 template <typename R, typename S>

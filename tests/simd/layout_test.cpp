@@ -1,7 +1,11 @@
 // The SoA layout (simd/layout.hpp): stride and alignment of owned batches,
 // pack / unpack round trips from batch-first row-major arrays, padding lanes
-// that replicate the last state, and views of sub-ranges.
+// that replicate the last state, views of sub-ranges, and the blocked
+// transposes against the element-by-element definition for every shape up to
+// 17 rows × 67 states, strides beyond the batch and each float/double pair.
+#include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -76,6 +80,80 @@ TEST(SimdLayout, EmptyBatch) {
   EXPECT_EQ(x.batch(), 0);
   EXPECT_EQ(x.stride(), 0);
   x.pack_from(nullptr);
+}
+
+// A value for (state b, coordinate j) that no float holds exactly (so the
+// double → float cases test the rounding) and that differs for every pair.
+double value(std::ptrdiff_t b, std::ptrdiff_t j) {
+  return static_cast<double>(100 * b + j) + 1.0 / 3.0 +
+         std::ldexp(1.0, -40) * static_cast<double>(j);
+}
+
+constexpr float kSentinelF = -7.0f;
+template <typename T>
+T sentinel() {
+  return static_cast<T>(kSentinelF);
+}
+
+// pack and unpack of every rows × batch up to 17 × 67, at stride = batch and
+// stride = batch + 5, against the definitions: out(j, b) = static_cast<S>(x[b ·
+// rows + j]) and y[b · rows + j] = static_cast<R>(in(j, b)), bit for bit; the
+// lanes ≥ batch and the memory after the row-major array stay untouched.
+template <typename R, typename S>
+void check_against_definition() {
+  for (std::ptrdiff_t rows = 1; rows <= 17; ++rows)
+    for (std::ptrdiff_t batch = 1; batch <= 67; ++batch)
+      for (std::ptrdiff_t stride : {batch, batch + 5}) {
+        SCOPED_TRACE("rows " + std::to_string(rows) + ", batch " + std::to_string(batch) +
+                     ", stride " + std::to_string(stride));
+        std::vector<R> x(static_cast<std::size_t>(batch * rows));
+        for (std::ptrdiff_t b = 0; b < batch; ++b)
+          for (std::ptrdiff_t j = 0; j < rows; ++j)
+            x[static_cast<std::size_t>(b * rows + j)] = static_cast<R>(value(b, j));
+
+        std::vector<S> soa(static_cast<std::size_t>(rows * stride), sentinel<S>());
+        pack(x.data(), SoaView<S>{soa.data(), rows, batch, stride});
+        for (std::ptrdiff_t j = 0; j < rows; ++j)
+          for (std::ptrdiff_t b = 0; b < stride; ++b)
+            ASSERT_EQ(soa[static_cast<std::size_t>(j * stride + b)],
+                      b < batch ? static_cast<S>(x[static_cast<std::size_t>(b * rows + j)])
+                                : sentinel<S>())
+                << "pack: row " << j << ", lane " << b;
+
+        // unpack from an SoA array of S filled independently of pack
+        std::vector<S> in(static_cast<std::size_t>(rows * stride), sentinel<S>());
+        for (std::ptrdiff_t j = 0; j < rows; ++j)
+          for (std::ptrdiff_t b = 0; b < batch; ++b)
+            in[static_cast<std::size_t>(j * stride + b)] = static_cast<S>(value(b, j) + 0.25);
+        std::vector<R> y(static_cast<std::size_t>(batch * rows + 3), sentinel<R>());
+        unpack<S>(SoaConstView<S>{in.data(), rows, batch, stride}, y.data());
+        for (std::ptrdiff_t b = 0; b < batch; ++b)
+          for (std::ptrdiff_t j = 0; j < rows; ++j)
+            ASSERT_EQ(y[static_cast<std::size_t>(b * rows + j)],
+                      static_cast<R>(in[static_cast<std::size_t>(j * stride + b)]))
+                << "unpack: state " << b << ", row " << j;
+        for (std::size_t k = static_cast<std::size_t>(batch * rows); k < y.size(); ++k)
+          ASSERT_EQ(y[k], sentinel<R>()) << "unpack wrote past the array";
+
+        // round trip through S: exact unless S is narrower than R
+        std::vector<R> back(x.size());
+        unpack<S>(SoaConstView<S>{soa.data(), rows, batch, stride}, back.data());
+        for (std::size_t k = 0; k < x.size(); ++k)
+          ASSERT_EQ(back[k], static_cast<R>(static_cast<S>(x[k]))) << "round trip, value " << k;
+      }
+}
+
+TEST(SimdLayout, PackUnpackDoubleDoubleMatchDefinition) {
+  check_against_definition<double, double>();
+}
+TEST(SimdLayout, PackUnpackFloatFloatMatchDefinition) {
+  check_against_definition<float, float>();
+}
+TEST(SimdLayout, PackUnpackDoubleFloatMatchDefinition) {
+  check_against_definition<double, float>();
+}
+TEST(SimdLayout, PackUnpackFloatDoubleMatchDefinition) {
+  check_against_definition<float, double>();
 }
 
 }  // namespace
