@@ -101,10 +101,15 @@ class UrdfReader {
     auto moment = [&](const char* name) {
       return numbers(I, name, required_attribute(I, name), 1)[0];
     };
+    // Read before the comma initializer: a moment that throws inside one
+    // unwinds through Eigen's "too few coefficients" assertion (an abort in a
+    // build with assertions instead of the ModelError).
+    const double ixx = moment("ixx"), ixy = moment("ixy"), ixz = moment("ixz");
+    const double iyy = moment("iyy"), iyz = moment("iyz"), izz = moment("izz");
     Mat3<double> J;
-    J << moment("ixx"), moment("ixy"), moment("ixz"),  //
-        moment("ixy"), moment("iyy"), moment("iyz"),   //
-        moment("ixz"), moment("iyz"), moment("izz");
+    J << ixx, ixy, ixz,  //
+        ixy, iyy, iyz,   //
+        ixz, iyz, izz;
     // The inertial frame's rotation turns the inertia into the link frame.
     l.inertia.com = X.p;
     l.inertia.I_com = X.R * J * X.R.transpose();

@@ -225,6 +225,10 @@ TEST(Urdf, OtherStructuralErrors) {
   expect_urdf_error(edit(R"(<joint name="j")", R"(<joint)"), 9,
                     "<joint> lacks the attribute 'name'");
   expect_urdf_error(edit(R"(<mass value="1"/>)", ""), 4, "link 'a': <inertial> lacks <mass>");
+  // (found by the fuzzer in a build with assertions: a moment missing or
+  // malformed in the middle of the inertia matrix aborted there)
+  expect_urdf_error(edit(R"(iyy="0.1")", ""), 6, "<inertia> lacks the attribute 'iyy'");
+  expect_urdf_error(edit(R"(iyz="0")", R"(iyz="x")"), 6, "iyz");
   expect_urdf_error(edit(R"(<link name="base"/>)", R"(<link name="base"/><link name="island"/>)"),
                     2, "more than one root link");
 }
