@@ -1,9 +1,10 @@
-"""The MPPI planning step from Python, timed against the bare batched fd of its states.
+"""The MPPI planning step of examples/mppi_reach.py, timed against the bare batched fd of its states.
 
-One planning step = sample 256 joint-reference and feed-forward sequences of 50 steps of 10 ms,
-roll them out in one soadyn.rollout call (controls= and pd= with gravity compensation, the hand
-position recorded every 5 steps, out= reusing the result arrays), cost and weight them
-(exp(-cost/λ)), update the plan. Reported, as medians over --repeat planning steps:
+One planning step (Mppi.plan) = sample 256 joint-reference sequences of 50 steps of 10 ms, roll
+them out in one soadyn.rollout call (pd= with gravity compensation, the hand's pose recorded every
+5 steps, out= reusing the result arrays), cost and weight them (exp(-cost/λ)), update the plan;
+between planning steps the example's "real" robot executes 5 steps and the plan shifts (not
+timed), as in the example's own loop. Reported, as medians over --repeat planning steps:
 
   planning steps/s            1 / the planning step's wall time
   share inside soadyn         the rollout call's time / the planning step's time
@@ -30,21 +31,8 @@ import numpy as np
 import soadyn
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-# PD gains stable at dt = 10 ms for the Panda's effective joint inertias (damping ratio ≈ 0.5–0.7).
-KP = np.array([60, 300, 60, 200, 20, 20, 5.0])
-KD = np.array([3, 20, 3, 8, 1, 1, 0.25])
-HOME = np.array([0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8])
-
-
-def smooth_noise(rng, K, T, sigma, knots=6):
-    """(K, T, 7) noise, linear between knots, 0 at t = 0."""
-    at = sigma * rng.standard_normal((K, knots, 7))
-    at[:, 0] = 0
-    x = np.linspace(0, T - 1, knots)
-    t = np.arange(T)
-    i = np.clip(np.searchsorted(x, t, side="right") - 1, 0, knots - 2)
-    w = ((t - x[i]) / (x[i + 1] - x[i]))[None, :, None]
-    return (1 - w) * at[:, i] + w * at[:, i + 1]
+sys.path.insert(0, os.path.join(HERE, "..", "examples"))
+from mppi_reach import HOME, Mppi  # noqa: E402  (the example is the planner timed)
 
 
 def main():
@@ -61,34 +49,19 @@ def main():
         args.repeat = 3
 
     panda = soadyn.Model.from_urdf(args.model)
-    K, T, dt = args.samples, args.horizon, 1e-2
-    target = np.array([0.45, -0.25, 0.45])
+    K, T = args.samples, args.horizon
+    mppi = Mppi(panda, [0.45, -0.25, 0.45], samples=K, horizon=T, threads=args.threads)
     rng = np.random.default_rng(0)
-    q0, v0 = np.tile(HOME, (K, 1)), np.zeros((K, 7))
-    q_plan, u_plan = np.tile(HOME, (T, 1)), np.zeros((T, 7))
-    q_ref, u = np.empty((K, T, 7)), np.empty((K, T, 7))
-    out = None
+    q, v = HOME.copy(), np.zeros(panda.nv)
     step_s, inside_s = [], []
     for _ in range(args.repeat + 1):  # the first call allocates out and is not counted
+        inside = mppi.rollout_seconds
         start = time.perf_counter()
-        dq, du = smooth_noise(rng, K, T, 0.15), smooth_noise(rng, K, T, 0.3)
-        np.add(q_plan, dq, out=q_ref)
-        np.add(u_plan, du, out=u)
-        call = time.perf_counter()
-        out = soadyn.rollout(panda, q0, v0, controls=u, dt=dt, record_every=5, frames=["panda_hand"],
-                             pd=dict(q_ref=q_ref, kp=KP, kd=KD, gravity_compensation=True),
-                             threads=args.threads, out=out)
-        returned = time.perf_counter()
-        distance = np.linalg.norm(out["frames"][:, :, 0, :3] - target, axis=2)
-        c = distance.sum(axis=1) + 5 * distance[:, -1]
-        c[out["failure"] != 0] = np.inf
-        w = np.exp(-(c - c.min()) / max(0.1 * (np.median(c) - c.min()), 1e-9))
-        w /= w.sum()
-        q_plan += np.tensordot(w, dq, axes=1)
-        u_plan += np.tensordot(w, du, axes=1)
-        end = time.perf_counter()
-        step_s.append(end - start)
-        inside_s.append(returned - call)
+        mppi.plan(q, v)
+        step_s.append(time.perf_counter() - start)
+        inside_s.append(mppi.rollout_seconds - inside)
+        q, v, _ = mppi.execute(q, v)
+        mppi.shift()
     step_s, inside_s = step_s[1:], inside_s[1:]
 
     # The yardstick: the bare batched fd of the same K·T states, in one call.
@@ -106,8 +79,9 @@ def main():
     figures = dict(samples=K, horizon=T, threads=args.threads, repeat=args.repeat,
                    planning_step_ms=step * 1e3, planning_steps_per_s=1 / step,
                    share_inside_soadyn=inside / step, fd_same_states_ms=fd * 1e3,
-                   step_over_fd=step / fd, engine=out["engine"])
-    print(f"MPPI {K} x {T} on {args.threads} thread(s), {out['engine']}, medians of {args.repeat}:")
+                   step_over_fd=step / fd, engine=mppi.out["engine"])
+    print(f"MPPI {K} x {T} on {args.threads} thread(s), {mppi.out['engine']}, "
+          f"medians of {args.repeat}:")
     print(f"  planning step      {step * 1e3:8.3f} ms   {1 / step:8.1f} planning steps/s")
     print(f"  inside soadyn      {inside * 1e3:8.3f} ms   {100 * inside / step:8.1f} % of the step")
     print(f"  fd of {states} states {fd * 1e3:6.3f} ms   step / fd = {step / fd:.2f}")

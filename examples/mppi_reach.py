@@ -15,8 +15,10 @@ callback). Each planning step
 
     PYTHONPATH=build/ci/python python3 examples/mppi_reach.py [--seed S] [--planning-steps N]
 
-Prints the hand's distance after each planning step, then the final distance and the planning
-steps per second (the MPPI updates alone); exits 1 unless the hand ends within --tolerance.
+Prints the hand's distance after each planning step, then the final distance, the planning
+steps per second (the MPPI updates alone) and their share inside soadyn.rollout; exits 1 unless the
+hand ends within --tolerance. bench/planning_loop.py times the same planning step against the bare
+batched fd of its states.
 """
 import argparse
 import os
@@ -50,25 +52,36 @@ class Mppi:
         self.K, self.T, self.dt, self.E, self.threads = samples, horizon, dt, execute, threads
         self.record_every = record_every
         self.rng = np.random.default_rng(seed)
-        self.knots = np.linspace(0, horizon - 1, knots)
+        # The perturbations are linear between `knots` knots over the horizon: ε(t) = Σ_i L[t, i] ε_i
+        # with L the (T, knots) matrix of the hat functions, so sampling and the update are one
+        # small matrix product each instead of a gather per step.
+        x = np.linspace(0, horizon - 1, knots)
+        self.hat = np.maximum(0, 1 - np.abs(np.arange(horizon)[:, None] - x) / (x[1] - x[0]))
         self.q_plan = None                            # (T, nq): the plan of joint references
         self.q_ref = np.empty((samples, horizon, model.nq))
         self.out = None                               # the rollout's result arrays, reused
+        self.rollout_seconds = 0.0                    # time inside soadyn.rollout, summed
 
     def noise(self, sigma):
-        """(K, T, nv) perturbations ε_k: normal with deviation sigma (rad) at the knots, linear in
-        between (a reference PD can follow), 0 at t = 0 (continuous with what is executed).
-        Antithetic: ε and −ε are both sampled, so where the cost is flat or symmetric about the
-        plan — at the optimum, along the arm's null space — the pairs cancel in the update
-        instead of shaking the plan. Sample 0 and its twin are the plan itself (ε = 0)."""
-        half = sigma * self.rng.standard_normal((self.K // 2, len(self.knots), self.model.nv))
-        half[:, 0] = 0
-        half[0] = 0
-        at_knots = np.concatenate([half, -half])
-        t = np.arange(self.T)
-        i = np.clip(np.searchsorted(self.knots, t, side="right") - 1, 0, len(self.knots) - 2)
-        w = ((t - self.knots[i]) / (self.knots[i + 1] - self.knots[i]))[None, :, None]
-        return (1 - w) * at_knots[:, i] + w * at_knots[:, i + 1]
+        """(knots, K, nv) perturbations at the knots: normal with deviation sigma (rad), 0 at the
+        first knot (t = 0: continuous with what is executed); self.hat spreads them over the
+        horizon, linear in between (a reference PD can follow). Antithetic: ε and −ε are both
+        sampled, so where the cost is flat or symmetric about the plan — at the optimum, along the
+        arm's null space — the pairs cancel in the update instead of shaking the plan. Sample 0
+        and its twin are the plan itself (ε = 0)."""
+        knots, half = self.hat.shape[1], self.K // 2
+        at_knots = np.empty((knots, self.K, self.model.nv))
+        drawn = self.rng.standard_normal((half, knots, self.model.nv))
+        at_knots[:, :half] = sigma * drawn.swapaxes(0, 1)
+        at_knots[0, :half] = 0
+        at_knots[:, 0] = 0
+        np.negative(at_knots[:, :half], out=at_knots[:, half:])
+        return at_knots
+
+    def spread(self, at_knots):
+        """(K, T, nv): the perturbations at the knots spread over the horizon (a view)."""
+        knots, K, nv = at_knots.shape
+        return (self.hat @ at_knots.reshape(knots, K * nv)).reshape(self.T, K, nv).transpose(1, 0, 2)
 
     def cost(self, out, q_ref):
         """S_k, in metres of hand distance d(t) to the target:
@@ -95,14 +108,16 @@ class Mppi:
         # samples find the way from afar; near the target narrow ones resolve it (MPPI minimises
         # the cost averaged over the noise, whose minimum the arm's curvature blurs by O(σ²)).
         d = np.linalg.norm(self.model.fk(q, link=HAND)["position"] - self.target)
-        eps = self.noise(min(0.3, d))
-        np.add(self.q_plan, eps, out=self.q_ref)
+        at_knots = self.noise(min(0.3, d))
+        np.add(self.q_plan, self.spread(at_knots), out=self.q_ref)
+        start = time.perf_counter()
         self.out = soadyn.rollout(
             self.model, np.broadcast_to(q, (self.K, self.model.nq)),
             np.broadcast_to(v, (self.K, self.model.nv)), dt=self.dt, steps=self.T,
             record_every=self.record_every, frames=[HAND],
             pd=dict(q_ref=self.q_ref, kp=KP, kd=KD, gravity_compensation=True),
             threads=self.threads, out=self.out)
+        self.rollout_seconds += time.perf_counter() - start
         s = self.cost(self.out, self.q_ref)
         if not np.isfinite(s).any():
             raise RuntimeError("every sample failed: " + str(np.unique(self.out["failure"])))
@@ -112,7 +127,8 @@ class Mppi:
         # samples share the weight.
         lam = max(0.2 * (np.median(s) - s.min()), 1e-12)
         w = np.exp(-(s - s.min()) / lam)
-        self.q_plan += np.tensordot(w / w.sum(), eps, axes=1)
+        # Σ_k w_k ε_k(t) = Σ_i L[t, i] Σ_k w_k ε_k,i: weigh at the knots, then spread
+        self.q_plan += self.hat @ np.tensordot(w / w.sum(), at_knots, axes=(0, 1))
         return s
 
     def shift(self):
@@ -158,7 +174,8 @@ def main():
     print(f"final distance {distance * 100:.2f} cm: {'reached' if reached else 'did not reach'} "
           f"the target within {args.tolerance * 100:g} cm; "
           f"{args.planning_steps / planning_time:.0f} planning steps/s "
-          f"({args.samples} samples x {mppi.T} steps, {args.threads} threads)")
+          f"({args.samples} samples x {mppi.T} steps, {args.threads} threads; "
+          f"{100 * mppi.rollout_seconds / planning_time:.0f} % of it in soadyn.rollout)")
     return 0 if reached else 1
 
 
