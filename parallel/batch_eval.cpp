@@ -17,6 +17,7 @@
 #include "core/crb_inverse_dynamics_split.hpp"
 #include "core/error.hpp"
 #include "core/fd_status.hpp"
+#include "core/finite.hpp"
 #include "core/minv.hpp"
 #include "core/rnea.hpp"
 #include "parallel/batch_tiles.hpp"
@@ -51,6 +52,13 @@ void check_states(const PreparedModel& model, std::size_t batch, const Input<S>&
   const bool quaternions =
       std::any_of(chain.links().begin(), chain.links().end(),
                   [](const Link<S>& l) { return l.joint.traits().has_quaternion(); });
+  const auto whole_input_finite = [batch](const Input<S>& x) {
+    return all_finite(x.data, batch * static_cast<std::size_t>(x.n));
+  };
+  // one vectorised pass first; the state-by-state loop finds and names what it refused
+  const bool finite =
+      whole_input_finite(q) && std::all_of(others.begin(), others.end(), whole_input_finite);
+  if (finite && !quaternions) return;
   for (std::size_t b = 0; b < batch; ++b) {
     // the message is built on failure only: no allocation per state
     auto state = [b] { return "state " + std::to_string(b) + ": "; };
@@ -60,8 +68,10 @@ void check_states(const PreparedModel& model, std::size_t batch, const Input<S>&
         if (!std::isfinite(static_cast<double>(row[j])))
           throw InputError(state() + x.name + "[" + std::to_string(j) + "] is not a finite number");
     };
-    check_finite(q);
-    for (const Input<S>& x : others) check_finite(x);
+    if (!finite) {
+      check_finite(q);
+      for (const Input<S>& x : others) check_finite(x);
+    }
     if (!quaternions) continue;
     try {
       check_unit_quaternions(chain, q.data + b * static_cast<std::size_t>(q.n));
