@@ -34,8 +34,7 @@ void armstrong_fd(const Chain<S>& model, Workspace<S>& ws, ArmstrongWorkspace<S>
   check_size(qdd.size(), model.nv(), "qdd");
   const int n = model.n_links();
   // T̄ = T − 𝔆; for a spherical joint T̄(k) = N(k), the joint's moment
-  bias_force(model, ws, q, v, ws.bias);
-  ws.bias = tau - ws.bias;
+  subtract_bias_force(model, ws, q, v, tau, ws.bias);
   update_joint_frames(model, ws, q);
 
   // tip-to-base (paper: k = 1 … n), Eq. 48 with Ω_F(0) = 0, Υ_F(0) = 0

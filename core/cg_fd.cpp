@@ -116,8 +116,7 @@ CgResult cg_fd(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q, const
   check_vector<S>(tau, model.nv(), "tau");
   check_size(qdd.size(), model.nv(), "qdd");
   // T̄ = T − 𝔆 (𝔆 with gravity: Newton–Euler with β̇ = 0)
-  bias_force(model, ws, q, v, ws.bias);
-  ws.bias = tau - ws.bias;
+  subtract_bias_force(model, ws, q, v, tau, ws.bias);
   // Eq. 25: R(k), fixed for every 𝔐 p of the iteration
   update_joint_frames(model, ws, q);
   composite_inertias(model, ws);

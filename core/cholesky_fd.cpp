@@ -24,8 +24,7 @@ void cholesky_fd(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q, con
   check_vector<S>(tau, model.nv(), "tau");
   check_size(qdd.size(), model.nv(), "qdd");
   // 𝔆 (and gravity) by Newton–Euler with β̇ = 0; T̄ = T − 𝔆
-  bias_force(model, ws, q, v, ws.bias);
-  ws.bias = tau - ws.bias;
+  subtract_bias_force(model, ws, q, v, tau, ws.bias);
   crba(model, ws, q, ws.sized(ws.mass_matrix));
   // Eq. 22: 𝔐 β̇ = T̄
   solve_mass_matrix(ws, ws.bias, qdd);

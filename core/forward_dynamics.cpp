@@ -44,8 +44,7 @@ void mass_matrix_route_fd(MassMatrixMethod route, const Chain<S>& model, Workspa
                           VecOut<S> qdd) {
   check_vector<S>(tau, model.nv(), "tau");
   check_size(qdd.size(), model.nv(), "qdd");
-  bias_force(model, ws, q, v, ws.bias);
-  ws.bias = tau - ws.bias;
+  subtract_bias_force(model, ws, q, v, tau, ws.bias);
   compute_mass_matrix(route, model, ws, q, ws.sized(ws.mass_matrix));
   solve_mass_matrix(ws, ws.bias, qdd);
 }

@@ -70,8 +70,7 @@ void innovations_fd(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q, 
   check_vector<S>(tau, model.nv(), "tau");
   check_size(qdd.size(), model.nv(), "qdd");
   // T̄ = T − 𝔆 (𝔆 with gravity: Newton–Euler with β̇ = 0)
-  bias_force(model, ws, q, v, ws.bias);
-  ws.bias = tau - ws.bias;
+  subtract_bias_force(model, ws, q, v, tau, ws.bias);
   update_joint_frames(model, ws, q);
   // Eq. 45: D(k), G(k); Lemma 4: the factor [I + HφK]
   articulated_body_inertias(model, ws);

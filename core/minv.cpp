@@ -102,8 +102,7 @@ void minv_fd(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q, const V
   check_vector<S>(tau, model.nv(), "tau");
   check_size(qdd.size(), model.nv(), "qdd");
   // T̄ = T − 𝔆 (𝔆 with gravity: Newton–Euler with β̇ = 0)
-  bias_force(model, ws, q, v, ws.bias);
-  ws.bias = tau - ws.bias;
+  subtract_bias_force(model, ws, q, v, tau, ws.bias);
   mass_matrix_inverse(model, ws, q, ws.sized(ws.mass_matrix_inverse));
   // Eq. 56: β̇ = 𝔐⁻¹ T̄
   qdd.noalias() = ws.mass_matrix_inverse * ws.bias;

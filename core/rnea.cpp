@@ -42,11 +42,20 @@ void bias_force(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q, cons
   rnea(model, ws, q, v, ws.zero_nv, bias);
 }
 
+template <typename S>
+void subtract_bias_force(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q,
+                         const VecIn<S>& v, const VecIn<S>& tau, VecOut<S> tbar) {
+  bias_force(model, ws, q, v, tbar);
+  tbar = tau - tbar;
+}
+
 #define SOADYN_INSTANTIATE(S)                                                                \
   template void rnea(const Chain<S>&, Workspace<S>&, const VecIn<S>&, const VecIn<S>&,       \
                      const VecIn<S>&, VecOut<S>);                                            \
   template void bias_force(const Chain<S>&, Workspace<S>&, const VecIn<S>&, const VecIn<S>&, \
-                           VecOut<S>);
+                           VecOut<S>);                                                       \
+  template void subtract_bias_force(const Chain<S>&, Workspace<S>&, const VecIn<S>&,         \
+                                    const VecIn<S>&, const VecIn<S>&, VecOut<S>);
 SOADYN_INSTANTIATE(float)
 SOADYN_INSTANTIATE(double)
 SOADYN_INSTANTIATE(long double)

@@ -20,4 +20,10 @@ template <typename S>
 void bias_force(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q, const VecIn<S>& v,
                 VecOut<S> bias);
 
+// T̄ = T − 𝔆 (with gravity), the right-hand side of Eq. 22 𝔐 β̇ = T̄ that every
+// forward-dynamics method starts from. tbar (nv) must not alias tau.
+template <typename S>
+void subtract_bias_force(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q,
+                         const VecIn<S>& v, const VecIn<S>& tau, VecOut<S> tbar);
+
 }  // namespace soadyn
