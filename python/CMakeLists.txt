@@ -14,7 +14,7 @@ endif()
 
 pybind11_add_module(_soadyn MODULE NO_EXTRAS module.cpp py_arrays.cpp py_derivatives.cpp py_model.cpp
                     py_model_load.cpp py_model_properties.cpp py_rollout.cpp py_status.cpp py_step.cpp)
-target_link_libraries(_soadyn PRIVATE soadyn::core soadyn::io soadyn::parallel)
+target_link_libraries(_soadyn PRIVATE soadyn::core soadyn::io soadyn::parallel soadyn_warnings)
 set_target_properties(_soadyn PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/soadyn)
 configure_file(soadyn/__init__.py ${CMAKE_BINARY_DIR}/python/soadyn/__init__.py COPYONLY)
 # Installed as <prefix>/lib/python3.X/<site-packages or dist-packages, as the

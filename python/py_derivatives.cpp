@@ -126,8 +126,8 @@ void add_rollout_derivatives(py::dict& d, const Chain<double>& model, const doub
   double* b_out = Bm.mutable_data();
   for (std::size_t i = 0; i < clipped.size(); ++i)  // i = (b·T + t)·nv + j
     if (clipped[i])
-      for (std::size_t r = 0; r < 2 * snv; ++r)
-        b_out[((i / snv) * 2 * snv + r) * snv + i % snv] = 0;
+      for (std::size_t row = 0; row < 2 * snv; ++row)
+        b_out[((i / snv) * 2 * snv + row) * snv + i % snv] = 0;
   py::array_t<std::uint8_t> failure({py::ssize_t(B), py::ssize_t(T)});
   std::fill(failure.mutable_data(), failure.mutable_data() + failure.size(), std::uint8_t{0});
   for (const FailedState& f : report.failed())

@@ -234,9 +234,9 @@ py::dict rollout_py(const PyModel& model, const Array& q0, const Array& v0, py::
     }
     if (d.contains("kp") && !d.contains("q_ref"))
       throw InputError("pd needs the key 'q_ref' when it has kp");
-    auto get = [&](const char* key, int n, const char* n_name, bool per_step, Signal& out) {
+    auto get = [&](const char* key, int n, const char* n_name, bool per_step, Signal& signal) {
       if (d.contains(key) && !d[key].is_none())
-        out = arrays.signal(d[key], std::string("pd['") + key + "']", B, n, n_name, per_step);
+        signal = arrays.signal(d[key], std::string("pd['") + key + "']", B, n, n_name, per_step);
     };
     get("q_ref", m.nq(), "nq", true, c.law.q_ref);
     get("v_ref", m.nv(), "nv", true, c.law.v_ref);

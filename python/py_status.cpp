@@ -32,7 +32,7 @@ py::object result_or_raise(Array result, const BatchReport& report, bool single,
       s[f.index] = static_cast<std::uint8_t>(f.status.kind);
     return py::make_tuple(std::move(result), std::move(status));
   }
-  if (report.ok()) return std::move(result);
+  if (report.ok()) return result;
   py::array_t<std::int64_t> states(static_cast<py::ssize_t>(report.failed().size()));
   py::array_t<std::uint8_t> kinds(static_cast<py::ssize_t>(report.failed().size()));
   for (std::size_t i = 0; i < report.failed().size(); ++i) {
