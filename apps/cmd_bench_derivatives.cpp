@@ -102,7 +102,6 @@ template <typename S>
 Rates measure(const PreparedModel& prepared, int batch, const ParallelOptions& options,
               double seconds) {
   const Chain<double>& model = *prepared.chain_in<double>();
-  const Chain<S>& model_s = *prepared.chain_in<S>();
   const int nq = model.nq(), nv = model.nv();
   const auto B = static_cast<std::size_t>(batch), n = static_cast<std::size_t>(nv);
   const States x = random_states(model, batch);
@@ -114,13 +113,13 @@ Rates measure(const PreparedModel& prepared, int batch, const ParallelOptions& o
   const FdDerivativeOutputs<S> out{qdd.data(), d_dq.data(), d_dv.data(), d_dtau.data()};
   // A rate of failed dynamics is no benchmark result.
   const BatchReport report =
-      batch_fd_derivatives<S>(model_s, batch, q.data(), v.data(), tau.data(), out, options);
+      batch_fd_derivatives<S>(prepared, batch, q.data(), v.data(), tau.data(), out, options);
   if (!report.ok())
     throw StatesFailed("bench derivatives: " + report.summary(5, "random state") +
                        "; no timing is reported");
   const double t_derivatives = median_pass_seconds(
       [&] {
-        batch_fd_derivatives<S>(model_s, batch, q.data(), v.data(), tau.data(), out, options);
+        batch_fd_derivatives<S>(prepared, batch, q.data(), v.data(), tau.data(), out, options);
       },
       seconds / 3);
 

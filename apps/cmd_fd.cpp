@@ -98,7 +98,7 @@ int run_fd_derivatives(const Chain<double>& model_f64, const CsvTable& t,
   std::vector<S> qdd(in.size() * static_cast<std::size_t>(nv)), dq(in.size() * n2),
       dv(in.size() * n2), dtau(in.size() * n2);
   const BatchReport report = batch_fd_derivatives<S>(
-      model, static_cast<int>(in.size()), batch_of(in, 0).data(), batch_of(in, 1).data(),
+      prepared, static_cast<int>(in.size()), batch_of(in, 0).data(), batch_of(in, 1).data(),
       batch_of(in, 2).data(), FdDerivativeOutputs<S>{qdd.data(), dq.data(), dv.data(), dtau.data()},
       options);
   // Every output of a state the report does not name is finite (the core checks them).

@@ -8,6 +8,7 @@ add_library(soadyn_parallel
   batch_eval.cpp
   batch_tiles.cpp
   control_law.cpp
+  derivative_scratch.cpp
   for_each_block.cpp
   prepared_model.cpp
   reference_dynamics.cpp

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -13,7 +13,7 @@
 #include "core/forward_dynamics_derivatives.hpp"
 #include "core/inverse_dynamics_derivatives.hpp"
 #include "core/kinematics.hpp"
-#include "parallel/batch_tiles.hpp"
+#include "parallel/derivative_scratch.hpp"
 #include "simd/batch_derivatives.hpp"
 
 namespace soadyn {
@@ -27,13 +27,22 @@ using ConstMap = Eigen::Map<const VecX<S>>;
 template <typename S>
 using RowMajorMap = Eigen::Map<Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
 
-// Whether all n values are finite, in one pass without early exits (x − x is
-// 0 for a finite x, NaN for ±∞ and NaN).
+// Whether all n values are finite, in one pass without early exits: x − x is
+// 0 for a finite x and NaN for ±∞ and NaN, and a sum of such terms is 0
+// exactly when none is NaN, in any order — so eight independent partial sums,
+// which the compiler keeps in vector registers (an `&=` of compares it does
+// not vectorise: 190 instructions a Panda state against 40, callgrind).
 template <typename S>
 bool all_finite_branch_free(const S* x, std::size_t n) {
-  bool finite = true;
-  for (std::size_t k = 0; k < n; ++k) finite &= x[k] - x[k] == S(0);
-  return finite;
+  constexpr std::size_t kParts = 8;
+  S part[kParts] = {};
+  std::size_t k = 0;
+  for (; k + kParts <= n; k += kParts)
+    for (std::size_t j = 0; j < kParts; ++j) part[j] += x[k + j] - x[k + j];
+  S sum = 0;
+  for (; k < n; ++k) sum += x[k] - x[k];
+  for (const S p : part) sum += p;
+  return sum == S(0);
 }
 
 // Every state's q (finite, unit quaternions), v and the third vector (finite),
@@ -127,9 +136,9 @@ StateStatus reference_fd(const Chain<S>& model, DerivativesWorkspace<S>& ws, FdD
 // finite x, NaN for ±∞ and NaN), else becomes NaN or nonzero; branch-free over
 // the lanes so that it vectorises.
 template <typename S>
-void flag_non_finite(const simd::SoaBatch<S>& x, std::ptrdiff_t count, S* flags) {
-  for (std::ptrdiff_t r = 0; r < x.rows(); ++r) {
-    const S* row = x.data() + r * x.stride();
+void flag_non_finite(simd::SoaConstView<S> x, std::ptrdiff_t count, S* flags) {
+  for (std::ptrdiff_t r = 0; r < x.rows; ++r) {
+    const S* row = x.row(r);
     for (std::ptrdiff_t k = 0; k < count; ++k) flags[k] += row[k] - row[k];
   }
 }
@@ -150,56 +159,24 @@ simd::BatchModel<S> batch_model(const Chain<S>& model) {
     return simd::BatchModel<S>(model.template cast<double>());
 }
 
-// States per tile: kTileStates (64), fewer for models whose nv² matrices would
-// make a thread's tiles large (about 8 MB of doubles for the three at most;
-// at least 16 states, a multiple of every lane width).
-std::size_t tile_states(int nv) {
-  const auto per_state = 3 * static_cast<std::size_t>(nv) * static_cast<std::size_t>(nv);
-  const std::size_t fit = (std::size_t{1} << 20) / std::max<std::size_t>(per_state, 1);
-  return std::clamp<std::size_t>(fit / 16 * 16, 16, kTileStates);
-}
-
-// One thread's scratch: the SIMD workspace, SoA tiles of `tile` lanes
-// (one per field, `rows` each) and the reference's workspace for redone lanes.
-template <typename S>
-struct SimdScratch {
-  SimdScratch(const Chain<S>& model, const simd::BatchModel<S>& bm, int staged_rows,
-              const std::vector<int>& rows)
-      : ws(bm, staged_rows),
-        tile(tile_states(model.nv())),
-        reference_ws(model),
-        reference_out(model),
-        lane_flags(tile) {
-    for (int r : rows) fields.emplace_back(r, static_cast<std::ptrdiff_t>(tile));
-  }
-  simd::BatchWorkspace<S> ws;
-  std::size_t tile;
-  std::vector<simd::SoaBatch<S>> fields;
-  DerivativesWorkspace<S> reference_ws;
-  FdDerivatives<S> reference_out;
-  std::vector<S> lane_flags;  // one per lane of a tile (batch_fd_derivatives)
-  // The first `count` lanes of field f.
-  simd::SoaView<S> view(std::size_t f, std::ptrdiff_t count) {
-    simd::SoaBatch<S>& x = fields[f];
-    return {x.data(), x.rows(), count, x.stride()};
-  }
-};
-
-// Runs tile(scratch, first, count, report) over tiles of tile_states(nv) states,
-// each thread with its own scratch and report; the reports merged in order.
+// Runs tile(scratch, first, count, report) over tiles of
+// derivative_tile_states(nv) states, each thread with the scratch it leases
+// from `pool` when it runs its first tile and its own report; the reports
+// merged in index order. The leases go back to the pool when the call ends.
 template <typename S, typename Tile>
-BatchReport for_each_tile(int nv, int batch, const ParallelOptions& options,
-                          const std::function<SimdScratch<S>()>& make, Tile tile) {
+BatchReport for_each_tile(const Chain<S>& model, const simd::BatchModel<S>& kernels,
+                          DerivativeScratchPool<S>& pool, int batch, const ParallelOptions& options,
+                          Tile tile) {
   const auto B = static_cast<std::size_t>(batch);
-  std::vector<SimdScratch<S>> scratch;
-  scratch.reserve(static_cast<std::size_t>(options.threads));
-  for (int t = 0; t < options.threads; ++t) scratch.push_back(make());
-  std::vector<BatchReport> reports(static_cast<std::size_t>(options.threads), BatchReport(B));
-  const std::size_t T = tile_states(nv);
+  const auto threads = static_cast<std::size_t>(options.threads);
+  std::vector<std::optional<typename DerivativeScratchPool<S>::Lease>> scratch(threads);
+  std::vector<BatchReport> reports(threads, BatchReport(B));
+  const std::size_t T = derivative_tile_states(model.nv());
   for_each_block((B + T - 1) / T, options, [&](std::size_t block, int thread) {
     const std::size_t first = block * T;
     const auto t = static_cast<std::size_t>(thread);
-    tile(scratch[t], first, std::min(T, B - first), reports[t]);
+    if (!scratch[t]) scratch[t].emplace(pool.lease(model, kernels));
+    tile(**scratch[t], first, std::min(T, B - first), reports[t]);
   });
   BatchReport report(B);
   for (BatchReport& r : reports) report.merge(std::move(r));
@@ -217,55 +194,166 @@ bool kernels_handle(const Chain<S>& model) {
 
 }  // namespace
 
+namespace {
+
+// Every state on the reference, state by state (models the kernels do not handle).
+template <typename S>
+BatchReport reference_fd_derivatives(const Chain<S>& model, int batch, const S* q, const S* v,
+                                     const S* tau, const FdDerivativeOutputs<S>& out,
+                                     const ParallelOptions& options) {
+  using ThreadScratch = Scratch<S, FdDerivatives>;
+  return for_each_state<ThreadScratch>(
+      model, batch, options, [&](ThreadScratch& t, std::size_t s, BatchReport& report) {
+        report.add(s, reference_fd(model, t.ws, t.out, q, v, tau, out, s));
+      });
+}
+
+// The ∇FD kernels over tiles: pack, simd::batch_fd_derivatives, unpack; the
+// flagged lanes redone on the checked reference.
+template <typename S>
+BatchReport simd_fd_derivatives(const Chain<S>& model, const simd::BatchModel<S>& bm,
+                                DerivativeScratchPool<S>& pool, int batch, const S* q, const S* v,
+                                const S* tau, const FdDerivativeOutputs<S>& out,
+                                const ParallelOptions& options) {
+  using F = DerivativeScratch<S>;
+  const int nq = model.nq(), nv = model.nv(), nv2 = nv * nv;
+  return for_each_tile<S>(
+      model, bm, pool, batch, options,
+      [&](DerivativeScratch<S>& t, std::size_t first, std::size_t count, BatchReport& report) {
+        const auto n = static_cast<std::ptrdiff_t>(count);
+        const auto f = static_cast<std::ptrdiff_t>(first);
+        simd::pack(q + f * nq, t.view(F::kQ, n));
+        simd::pack(v + f * nv, t.view(F::kV, n));
+        simd::pack(tau + f * nv, t.view(F::kIn, n));
+        const simd::SoaView<S> qdd = t.view(F::kOut, n), check = t.view(F::kCheck, n);
+        simd::batch_fd_derivatives(
+            bm, t.ws(), t.view(F::kQ, n), t.view(F::kV, n), t.view(F::kIn, n),
+            {qdd, t.view(F::kD1, n), t.view(F::kD2, n), t.view(F::kD3, n), check});
+        simd::unpack<S>(qdd, out.qdd + f * nv);
+        simd::unpack<S>(t.view(F::kD1, n), out.dqdd_dq + f * nv2);
+        simd::unpack<S>(t.view(F::kD2, n), out.dqdd_dv + f * nv2);
+        simd::unpack<S>(t.view(F::kD3, n), out.dqdd_dtau + f * nv2);
+        // flags[k] == 0: lane k has both margins > 0 (the pivot row is NaN
+        // for non-finite matrices) and a finite β̇
+        S* flags = t.lane_flags();
+        for (std::ptrdiff_t k = 0; k < n; ++k)
+          flags[k] = check(0, k) > S(0) && check(1, k) > S(0) ? S(0) : S(1);
+        flag_non_finite<S>(qdd, n, flags);
+        for (std::size_t k = 0; k < count; ++k) {
+          if (flags[k] == S(0)) continue;
+          // the checked reference decides (and NaN-fills a failed state)
+          const std::size_t s = first + k;
+          typename DerivativeScratch<S>::Reference& r = t.reference(model);
+          report.add(s, reference_fd(model, r.ws, r.out, q, v, tau, out, s));
+        }
+      });
+}
+
+// A state whose ∇ID outputs are not finite, NaN-filled and reported.
+template <typename S>
+void id_not_finite(std::size_t s, int nv, const IdDerivativeOutputs<S>& out, BatchReport& report) {
+  // Valid input whose forces overflow: no joint to blame.
+  report.add(s, StateStatus{Failure::kNonFinite, -1,
+                            "the inverse dynamics or its derivatives are not finite"});
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  const auto nv2 = static_cast<std::size_t>(nv) * static_cast<std::size_t>(nv);
+  std::fill_n(out.tau + s * static_cast<std::size_t>(nv), nv, nan);
+  std::fill_n(out.dtau_dq + s * nv2, nv2, nan);
+  std::fill_n(out.dtau_dv + s * nv2, nv2, nan);
+  std::fill_n(out.dtau_dqdd + s * nv2, nv2, nan);
+}
+
+// Whether every ∇ID output of state s is finite.
+template <typename S>
+bool id_finite(std::size_t s, int nv, const IdDerivativeOutputs<S>& out) {
+  const auto n = static_cast<std::size_t>(nv), nv2 = n * n;
+  return all_finite(out.tau + s * n, n) && all_finite(out.dtau_dq + s * nv2, nv2) &&
+         all_finite(out.dtau_dv + s * nv2, nv2) && all_finite(out.dtau_dqdd + s * nv2, nv2);
+}
+
+template <typename S>
+BatchReport reference_id_derivatives(const Chain<S>& model, int batch, const S* q, const S* v,
+                                     const S* qdd, const IdDerivativeOutputs<S>& out,
+                                     const ParallelOptions& options) {
+  const int nq = model.nq(), nv = model.nv();
+  using ThreadScratch = Scratch<S, IdDerivatives>;
+  return for_each_state<ThreadScratch>(
+      model, batch, options, [&](ThreadScratch& t, std::size_t s, BatchReport& report) {
+        const auto ps = static_cast<std::ptrdiff_t>(s);
+        inverse_dynamics_derivatives(model, t.ws, ConstMap<S>(q + ps * nq, nq),
+                                     ConstMap<S>(v + ps * nv, nv), ConstMap<S>(qdd + ps * nv, nv),
+                                     t.out);
+        store(t.out.tau, out.tau, s, nv);
+        store(t.out.dtau_dq, out.dtau_dq, s, nv);
+        store(t.out.dtau_dv, out.dtau_dv, s, nv);
+        store(t.out.dtau_dqdd, out.dtau_dqdd, s, nv);
+        if (!id_finite(s, nv, out)) id_not_finite(s, nv, out, report);
+      });
+}
+
+// The ∇ID kernel over tiles: pack, simd::batch_rnea_derivatives, unpack.
+template <typename S>
+BatchReport simd_id_derivatives(const Chain<S>& model, const simd::BatchModel<S>& bm,
+                                DerivativeScratchPool<S>& pool, int batch, const S* q, const S* v,
+                                const S* qdd, const IdDerivativeOutputs<S>& out,
+                                const ParallelOptions& options) {
+  using F = DerivativeScratch<S>;
+  const int nq = model.nq(), nv = model.nv(), nv2 = nv * nv;
+  return for_each_tile<S>(
+      model, bm, pool, batch, options,
+      [&](DerivativeScratch<S>& t, std::size_t first, std::size_t count, BatchReport& report) {
+        const auto n = static_cast<std::ptrdiff_t>(count);
+        const auto f = static_cast<std::ptrdiff_t>(first);
+        simd::pack(q + f * nq, t.view(F::kQ, n));
+        simd::pack(v + f * nv, t.view(F::kV, n));
+        simd::pack(qdd + f * nv, t.view(F::kIn, n));
+        simd::batch_rnea_derivatives(bm, t.ws(), t.view(F::kQ, n), t.view(F::kV, n),
+                                     t.view(F::kIn, n), t.view(F::kOut, n), t.view(F::kD1, n),
+                                     t.view(F::kD2, n), t.view(F::kD3, n));
+        simd::unpack<S>(t.view(F::kOut, n), out.tau + f * nv);
+        simd::unpack<S>(t.view(F::kD1, n), out.dtau_dq + f * nv2);
+        simd::unpack<S>(t.view(F::kD2, n), out.dtau_dv + f * nv2);
+        simd::unpack<S>(t.view(F::kD3, n), out.dtau_dqdd + f * nv2);
+        for (std::size_t s = first; s < first + count; ++s)
+          if (!id_finite(s, nv, out)) id_not_finite(s, nv, out, report);
+      });
+}
+
+}  // namespace
+
+template <typename S>
+BatchReport batch_fd_derivatives(const PreparedModel& prepared, int batch, const S* q, const S* v,
+                                 const S* tau, const FdDerivativeOutputs<S>& out,
+                                 const ParallelOptions& options) {
+  const Chain<S>& model = *prepared.chain_in<S>();
+  check_states(model, batch, q, v, tau, "tau");
+  if (!kernels_handle(model))
+    return reference_fd_derivatives(model, batch, q, v, tau, out, options);
+  return simd_fd_derivatives(model, prepared.kernels<S>(), prepared.derivative_scratch<S>(), batch,
+                             q, v, tau, out, options);
+}
+
 template <typename S>
 BatchReport batch_fd_derivatives(const Chain<S>& model, int batch, const S* q, const S* v,
                                  const S* tau, const FdDerivativeOutputs<S>& out,
                                  const ParallelOptions& options) {
   check_states(model, batch, q, v, tau, "tau");
-  const int nq = model.nq(), nv = model.nv();
-  if (!kernels_handle(model)) {
-    using ThreadScratch = Scratch<S, FdDerivatives>;
-    return for_each_state<ThreadScratch>(
-        model, batch, options, [&](ThreadScratch& t, std::size_t s, BatchReport& report) {
-          report.add(s, reference_fd(model, t.ws, t.out, q, v, tau, out, s));
-        });
-  }
-  const simd::BatchModel<S> bm = batch_model(model);
-  const int nv2 = nv * nv;
-  enum { kQ, kV, kTau, kQdd, kDq, kDv, kDtau, kCheck };
-  const auto make = [&] {
-    return SimdScratch<S>(model, bm, simd::fd_derivatives_staged_rows(bm),
-                          {nq, nv, nv, nv, nv2, nv2, nv2, 2});
-  };
-  return for_each_tile<S>(
-      nv, batch, options, make,
-      [&](SimdScratch<S>& t, std::size_t first, std::size_t count, BatchReport& report) {
-        const auto n = static_cast<std::ptrdiff_t>(count);
-        const auto f = static_cast<std::ptrdiff_t>(first);
-        simd::pack(q + f * nq, t.view(kQ, n));
-        simd::pack(v + f * nv, t.view(kV, n));
-        simd::pack(tau + f * nv, t.view(kTau, n));
-        simd::batch_fd_derivatives(
-            bm, t.ws, t.view(kQ, n), t.view(kV, n), t.view(kTau, n),
-            {t.view(kQdd, n), t.view(kDq, n), t.view(kDv, n), t.view(kDtau, n), t.view(kCheck, n)});
-        simd::unpack<S>(t.view(kQdd, n), out.qdd + f * nv);
-        simd::unpack<S>(t.view(kDq, n), out.dqdd_dq + f * nv2);
-        simd::unpack<S>(t.view(kDv, n), out.dqdd_dv + f * nv2);
-        simd::unpack<S>(t.view(kDtau, n), out.dqdd_dtau + f * nv2);
-        // flags[k] == 0: lane k has both margins > 0 (the pivot row is NaN
-        // for non-finite matrices) and a finite β̇
-        const simd::SoaBatch<S>& check = t.fields[kCheck];
-        S* flags = t.lane_flags.data();
-        for (std::ptrdiff_t k = 0; k < n; ++k)
-          flags[k] = check(0, k) > S(0) && check(1, k) > S(0) ? S(0) : S(1);
-        flag_non_finite(t.fields[kQdd], n, flags);
-        for (std::size_t k = 0; k < count; ++k) {
-          if (flags[k] == S(0)) continue;
-          // the checked reference decides (and NaN-fills a failed state)
-          const std::size_t s = first + k;
-          report.add(s, reference_fd(model, t.reference_ws, t.reference_out, q, v, tau, out, s));
-        }
-      });
+  if (!kernels_handle(model))
+    return reference_fd_derivatives(model, batch, q, v, tau, out, options);
+  DerivativeScratchPool<S> pool;  // this call's scratch
+  return simd_fd_derivatives(model, batch_model(model), pool, batch, q, v, tau, out, options);
+}
+
+template <typename S>
+BatchReport batch_id_derivatives(const PreparedModel& prepared, int batch, const S* q, const S* v,
+                                 const S* qdd, const IdDerivativeOutputs<S>& out,
+                                 const ParallelOptions& options) {
+  const Chain<S>& model = *prepared.chain_in<S>();
+  check_states(model, batch, q, v, qdd, "qdd");
+  if (!kernels_handle(model))
+    return reference_id_derivatives(model, batch, q, v, qdd, out, options);
+  return simd_id_derivatives(model, prepared.kernels<S>(), prepared.derivative_scratch<S>(), batch,
+                             q, v, qdd, out, options);
 }
 
 template <typename S>
@@ -273,65 +361,19 @@ BatchReport batch_id_derivatives(const Chain<S>& model, int batch, const S* q, c
                                  const S* qdd, const IdDerivativeOutputs<S>& out,
                                  const ParallelOptions& options) {
   check_states(model, batch, q, v, qdd, "qdd");
-  const int nq = model.nq(), nv = model.nv(), nv2 = nv * nv;
-  const auto not_finite = [&](std::size_t s, BatchReport& report) {
-    // Valid input whose forces overflow: no joint to blame.
-    report.add(s, StateStatus{Failure::kNonFinite, -1,
-                              "the inverse dynamics or its derivatives are not finite"});
-    const S nan = std::numeric_limits<S>::quiet_NaN();
-    std::fill_n(out.tau + s * nv, nv, nan);
-    std::fill_n(out.dtau_dq + s * nv2, nv2, nan);
-    std::fill_n(out.dtau_dv + s * nv2, nv2, nan);
-    std::fill_n(out.dtau_dqdd + s * nv2, nv2, nan);
-  };
-  const auto finite = [&](std::size_t s) {
-    return all_finite(out.tau + s * nv, static_cast<std::size_t>(nv)) &&
-           all_finite(out.dtau_dq + s * nv2, static_cast<std::size_t>(nv2)) &&
-           all_finite(out.dtau_dv + s * nv2, static_cast<std::size_t>(nv2)) &&
-           all_finite(out.dtau_dqdd + s * nv2, static_cast<std::size_t>(nv2));
-  };
-  if (!kernels_handle(model)) {
-    using ThreadScratch = Scratch<S, IdDerivatives>;
-    return for_each_state<ThreadScratch>(
-        model, batch, options, [&](ThreadScratch& t, std::size_t s, BatchReport& report) {
-          const auto ps = static_cast<std::ptrdiff_t>(s);
-          inverse_dynamics_derivatives(model, t.ws, ConstMap<S>(q + ps * nq, nq),
-                                       ConstMap<S>(v + ps * nv, nv), ConstMap<S>(qdd + ps * nv, nv),
-                                       t.out);
-          store(t.out.tau, out.tau, s, nv);
-          store(t.out.dtau_dq, out.dtau_dq, s, nv);
-          store(t.out.dtau_dv, out.dtau_dv, s, nv);
-          store(t.out.dtau_dqdd, out.dtau_dqdd, s, nv);
-          if (!finite(s)) not_finite(s, report);
-        });
-  }
-  const simd::BatchModel<S> bm = batch_model(model);
-  enum { kQ, kV, kQdd, kTau, kDq, kDv, kMass };
-  const auto make = [&] {
-    return SimdScratch<S>(model, bm, simd::rnea_derivatives_staged_rows(bm),
-                          {nq, nv, nv, nv, nv2, nv2, nv2});
-  };
-  return for_each_tile<S>(
-      nv, batch, options, make,
-      [&](SimdScratch<S>& t, std::size_t first, std::size_t count, BatchReport& report) {
-        const auto n = static_cast<std::ptrdiff_t>(count);
-        const auto f = static_cast<std::ptrdiff_t>(first);
-        simd::pack(q + f * nq, t.view(kQ, n));
-        simd::pack(v + f * nv, t.view(kV, n));
-        simd::pack(qdd + f * nv, t.view(kQdd, n));
-        simd::batch_rnea_derivatives(bm, t.ws, t.view(kQ, n), t.view(kV, n), t.view(kQdd, n),
-                                     t.view(kTau, n), t.view(kDq, n), t.view(kDv, n),
-                                     t.view(kMass, n));
-        simd::unpack<S>(t.view(kTau, n), out.tau + f * nv);
-        simd::unpack<S>(t.view(kDq, n), out.dtau_dq + f * nv2);
-        simd::unpack<S>(t.view(kDv, n), out.dtau_dv + f * nv2);
-        simd::unpack<S>(t.view(kMass, n), out.dtau_dqdd + f * nv2);
-        for (std::size_t s = first; s < first + count; ++s)
-          if (!finite(s)) not_finite(s, report);
-      });
+  if (!kernels_handle(model))
+    return reference_id_derivatives(model, batch, q, v, qdd, out, options);
+  DerivativeScratchPool<S> pool;  // this call's scratch
+  return simd_id_derivatives(model, batch_model(model), pool, batch, q, v, qdd, out, options);
 }
 
 #define SOADYN_INSTANTIATE(S)                                                                      \
+  template BatchReport batch_fd_derivatives<S>(const PreparedModel&, int, const S*, const S*,      \
+                                               const S*, const FdDerivativeOutputs<S>&,            \
+                                               const ParallelOptions&);                            \
+  template BatchReport batch_id_derivatives<S>(const PreparedModel&, int, const S*, const S*,      \
+                                               const S*, const IdDerivativeOutputs<S>&,            \
+                                               const ParallelOptions&);                            \
   template BatchReport batch_fd_derivatives<S>(const Chain<S>&, int, const S*, const S*, const S*, \
                                                const FdDerivativeOutputs<S>&,                      \
                                                const ParallelOptions&);                            \

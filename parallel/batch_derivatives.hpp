@@ -24,11 +24,20 @@
 // NaN and is listed in the returned BatchReport; the other states are
 // computed. Results, the report included, are bitwise the same for every
 // thread count and backend (a lane's result does not depend on its tile).
+//
+// Two forms: on a PreparedModel (what Python, the CLI and the benchmarks
+// use) the kernels' table is the model's and each thread's scratch is leased
+// from the model's pool (parallel/derivative_scratch.hpp), so a call
+// allocates only one lease slot and one report per thread once the pool
+// holds a scratch per thread, and calls on one model may run concurrently;
+// on a Chain every call derives the table and allocates fresh scratch.
+// Both give the same bits.
 #pragma once
 
 #include "core/chain.hpp"
 #include "core/status.hpp"
 #include "parallel/for_each_block.hpp"
+#include "parallel/prepared_model.hpp"
 
 namespace soadyn {
 
@@ -52,8 +61,20 @@ struct IdDerivativeOutputs {
 };
 using IdDerivativeArrays = IdDerivativeOutputs<double>;
 
-// S = double or float (the CLI's --precision f32; the model in that
-// precision, e.g. PreparedModel::chain_in<float>()).
+// S = double or float (the CLI's --precision f32): the model's
+// chain_in<S>() and kernels<S>().
+template <typename S>
+BatchReport batch_fd_derivatives(const PreparedModel& model, int batch, const S* q, const S* v,
+                                 const S* tau, const FdDerivativeOutputs<S>& out,
+                                 const ParallelOptions& options);
+
+template <typename S>
+BatchReport batch_id_derivatives(const PreparedModel& model, int batch, const S* q, const S* v,
+                                 const S* qdd, const IdDerivativeOutputs<S>& out,
+                                 const ParallelOptions& options);
+
+// The same on a bare chain in precision S (for float, e.g. a cast of the
+// double chain): set-up on every call.
 template <typename S>
 BatchReport batch_fd_derivatives(const Chain<S>& model, int batch, const S* q, const S* v,
                                  const S* tau, const FdDerivativeOutputs<S>& out,

@@ -3,6 +3,7 @@
 #include <mutex>
 #include <vector>
 
+#include "parallel/derivative_scratch.hpp"
 #include "simd/batch_dynamics.hpp"
 #include "simd/batch_model.hpp"
 
@@ -51,7 +52,9 @@ PreparedModel::PreparedModel(const Chain<double>& chain)
       kernels_f64_(std::make_shared<const simd::BatchModel<double>>(chain)),
       kernels_f32_(std::make_shared<const simd::BatchModel<float>>(chain)),
       pool_f64_(std::make_shared<Borrowed<double>::Pool>()),
-      pool_f32_(std::make_shared<Borrowed<float>::Pool>()) {}
+      pool_f32_(std::make_shared<Borrowed<float>::Pool>()),
+      derivative_scratch_f64_(std::make_shared<DerivativeScratchPool<double>>()),
+      derivative_scratch_f32_(std::make_shared<DerivativeScratchPool<float>>()) {}
 
 template <>
 const std::shared_ptr<const Chain<double>>& PreparedModel::chain_in<double>() const {
@@ -76,6 +79,15 @@ PreparedModel::Borrowed<double> PreparedModel::borrow_workspace<double>() const 
 template <>
 PreparedModel::Borrowed<float> PreparedModel::borrow_workspace<float>() const {
   return borrow<float>(pool_f32_, *kernels_f32_);
+}
+
+template <>
+DerivativeScratchPool<double>& PreparedModel::derivative_scratch<double>() const {
+  return *derivative_scratch_f64_;
+}
+template <>
+DerivativeScratchPool<float>& PreparedModel::derivative_scratch<float>() const {
+  return *derivative_scratch_f32_;
 }
 
 template class PreparedModel::Borrowed<double>;

@@ -8,8 +8,12 @@
 // It also keeps a pool of kernel workspaces for one-state calls
 // (borrow_workspace): a caller takes one, uses it alone and gives it back
 // when the Borrowed handle goes, so repeated one-state calls allocate
-// nothing after the first (parallel/batch_eval.hpp). The pool is the only
-// mutable part, behind a mutex; copies share it.
+// nothing after the first (parallel/batch_eval.hpp), and a pool of the
+// batched derivatives' per-thread scratch (derivative_scratch: the SoA tiles
+// and kernel workspace of parallel/derivative_scratch.hpp), so repeated
+// batch_fd_derivatives / batch_id_derivatives calls allocate only their
+// bookkeeping. The pools are the only mutable part, each behind its mutex;
+// copies share them.
 #pragma once
 
 #include <memory>
@@ -24,6 +28,8 @@ class BatchModel;
 template <typename S>
 class BatchWorkspace;
 }  // namespace simd
+template <typename S>
+class DerivativeScratchPool;
 
 class PreparedModel {
  public:
@@ -57,6 +63,11 @@ class PreparedModel {
   template <typename S>
   Borrowed<S> borrow_workspace() const;
 
+  // The pool of this model's batched-derivative scratch in precision S
+  // (thread-safe: leases are taken under its mutex).
+  template <typename S>
+  DerivativeScratchPool<S>& derivative_scratch() const;
+
  private:
   template <typename S>
   static Borrowed<S> borrow(const std::shared_ptr<typename Borrowed<S>::Pool>& pool,
@@ -68,6 +79,8 @@ class PreparedModel {
   std::shared_ptr<const simd::BatchModel<float>> kernels_f32_;
   std::shared_ptr<Borrowed<double>::Pool> pool_f64_;
   std::shared_ptr<Borrowed<float>::Pool> pool_f32_;
+  std::shared_ptr<DerivativeScratchPool<double>> derivative_scratch_f64_;
+  std::shared_ptr<DerivativeScratchPool<float>> derivative_scratch_f32_;
 };
 
 template <>
@@ -82,5 +95,9 @@ template <>
 PreparedModel::Borrowed<double> PreparedModel::borrow_workspace<double>() const;
 template <>
 PreparedModel::Borrowed<float> PreparedModel::borrow_workspace<float>() const;
+template <>
+DerivativeScratchPool<double>& PreparedModel::derivative_scratch<double>() const;
+template <>
+DerivativeScratchPool<float>& PreparedModel::derivative_scratch<float>() const;
 
 }  // namespace soadyn

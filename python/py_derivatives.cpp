@@ -33,7 +33,7 @@ py::dict fd_derivatives(const PyModel& self, const Array& q, const Array& v, con
   {
     py::gil_scoped_release release;
     report = batch_fd_derivatives(
-        self.chain, B, q.data(), v.data(), tau.data(),
+        self.prepared, B, q.data(), v.data(), tau.data(),
         {qdd.mutable_data(), dq.mutable_data(), dv.mutable_data(), dtau.mutable_data()}, opt);
   }
   report.throw_if_failed();  // soadyn.NumericalError: count, first states, kinds, joints
@@ -59,7 +59,7 @@ py::dict id_derivatives(const PyModel& self, const Array& q, const Array& v, con
   {
     py::gil_scoped_release release;
     report = batch_id_derivatives(
-        self.chain, B, q.data(), v.data(), qdd.data(),
+        self.prepared, B, q.data(), v.data(), qdd.data(),
         {tau.mutable_data(), dq.mutable_data(), dv.mutable_data(), dqdd.mutable_data()}, opt);
   }
   report.throw_if_failed();  // soadyn.NumericalError: count, first states, kinds, joints

@@ -2,13 +2,17 @@
 // core reference to rounding (the SIMD kernels; tests/simd/rnea_deriv_test.cpp
 // and fd_deriv_test.cpp bound them), in the documented row-major layout, bitwise the same for
 // every thread count; bad input refused before any work naming the state;
-// failed states NaN-filled and every one of them reported.
+// failed states NaN-filled and every one of them reported; on a PreparedModel,
+// whose scratch is reused between calls and shared by concurrent callers, the
+// bits of a first call on a fresh model.
 #include "parallel/batch_derivatives.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -52,6 +56,14 @@ struct Outputs {
   IdDerivativeArrays id() { return {vec.data(), m1.data(), m2.data(), m3.data()}; }
   bool operator==(const Outputs& o) const {
     return vec == o.vec && m1 == o.m1 && m2 == o.m2 && m3 == o.m3;
+  }
+  // The same bits, NaNs included.
+  bool bitwise_equal(const Outputs& o) const {
+    auto same = [](const std::vector<double>& a, const std::vector<double>& b) {
+      return a.size() == b.size() &&
+             std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+    };
+    return same(vec, o.vec) && same(m1, o.m1) && same(m2, o.m2) && same(m3, o.m3);
   }
 };
 
@@ -230,6 +242,136 @@ TEST(BatchDerivatives, BadInputIsRefusedBeforeAnyWorkNamingTheState) {
   Batch quaternion(model, 30);
   for (int k = 0; k < 4; ++k) quaternion.q[static_cast<size_t>(9 * quaternion.nq + 4 + k)] *= 2;
   refused(quaternion, "state 9: the quaternion (w, x, y, z) of joint 'ball2'");
+}
+
+// A batch of B states of which `huge` (those below B) have velocities so
+// large that their forces overflow: the kernels flag them and the reference
+// redoes them (NaN outputs, reported).
+Batch with_overflowing_states(const Chain<double>& model, int B, std::initializer_list<int> huge) {
+  Batch b(model, B);
+  for (int s : huge)
+    if (s < B) b.v[static_cast<size_t>(s * b.nv)] = 1e200;
+  return b;
+}
+
+// Calls on one PreparedModel one after the other — the same batch twice, then
+// other batch sizes (partial tiles and lanes of every kind, so a reused
+// scratch holds another call's values past the current count) and thread
+// counts — give bitwise what the first call on a fresh model gives, and what
+// the Chain overload gives, failed states and reports included.
+TEST(BatchDerivatives, ReusedPreparedModelGivesTheBitsOfAFreshOne) {
+  for (const Chain<double>& model : {bundled_arms()[0], random_mixed_chain(9, 4)}) {
+    SCOPED_TRACE(model.name());
+    const PreparedModel reused(model);
+    const std::pair<int, int> calls[] = {{53, 1}, {53, 1}, {130, 3}, {7, 2},
+                                         {1, 1},  {64, 2}, {53, 2},  {3, 1}};
+    for (const auto& [B, t] : calls) {
+      SCOPED_TRACE(std::to_string(B) + " states, " + std::to_string(t) + " threads");
+      const Batch b = with_overflowing_states(model, B, {5, 40});
+      const PreparedModel fresh(model);
+      Outputs fd_fresh(B, b.nv), fd_reused(B, b.nv), fd_chain(B, b.nv);
+      const BatchReport r_fresh = batch_fd_derivatives(fresh, B, b.q.data(), b.v.data(), b.u.data(),
+                                                       fd_fresh.fd(), threads(t));
+      const BatchReport r_reused = batch_fd_derivatives(reused, B, b.q.data(), b.v.data(),
+                                                        b.u.data(), fd_reused.fd(), threads(t));
+      batch_fd_derivatives(model, B, b.q.data(), b.v.data(), b.u.data(), fd_chain.fd(), threads(t));
+      EXPECT_TRUE(fd_reused.bitwise_equal(fd_fresh));
+      EXPECT_TRUE(fd_chain.bitwise_equal(fd_fresh));
+      EXPECT_EQ(r_reused.summary(), r_fresh.summary());
+      EXPECT_EQ(r_fresh.failed().size(), static_cast<size_t>((B > 5) + (B > 40)));
+      Outputs id_fresh(B, b.nv), id_reused(B, b.nv);
+      batch_id_derivatives(fresh, B, b.q.data(), b.v.data(), b.u.data(), id_fresh.id(), threads(t));
+      batch_id_derivatives(reused, B, b.q.data(), b.v.data(), b.u.data(), id_reused.id(),
+                           threads(t));
+      EXPECT_TRUE(id_reused.bitwise_equal(id_fresh));
+    }
+  }
+}
+
+// Float on a PreparedModel, call after call: the bits of a first call on a
+// fresh model. Its kernels' table is derived from the double chain (like the
+// batched fd's, parallel/batch_eval.hpp), the Chain<float> overload's from the
+// float chain, so the two differ in the last bits only: within 1e-4 of the
+// largest entry (float's rounding through the 49-entry rows, as above).
+TEST(BatchDerivatives, ReusedPreparedModelInFloatGivesTheBitsOfAFreshOne) {
+  const Chain<double> model = bundled_arms()[0];
+  const PreparedModel reused(model);
+  const Chain<float>& model_f = *reused.chain_in<float>();
+  for (const auto& [B, t] : {std::pair{37, 2}, std::pair{5, 1}, std::pair{37, 1}}) {
+    const Batch b(model, B);
+    const std::vector<float> q(b.q.begin(), b.q.end()), v(b.v.begin(), b.v.end()),
+        u(b.u.begin(), b.u.end());
+    const auto n = static_cast<size_t>(B * b.nv), n2 = n * static_cast<size_t>(b.nv);
+    std::vector<std::vector<float>> x(3, std::vector<float>(n + 3 * n2));
+    auto out = [&](size_t k) {
+      float* p = x[k].data();
+      return FdDerivativeOutputs<float>{p, p + n, p + n + n2, p + n + 2 * n2};
+    };
+    const PreparedModel fresh(model);
+    ASSERT_TRUE(
+        batch_fd_derivatives<float>(fresh, B, q.data(), v.data(), u.data(), out(0), threads(1))
+            .ok());
+    ASSERT_TRUE(
+        batch_fd_derivatives<float>(reused, B, q.data(), v.data(), u.data(), out(1), threads(t))
+            .ok());
+    ASSERT_TRUE(
+        batch_fd_derivatives<float>(model_f, B, q.data(), v.data(), u.data(), out(2), threads(t))
+            .ok());
+    EXPECT_EQ(std::memcmp(x[0].data(), x[1].data(), x[0].size() * sizeof(float)), 0) << B;
+    float scale = 0, err = 0;
+    for (size_t k = 0; k < x[0].size(); ++k) {
+      scale = std::max(scale, std::abs(x[0][k]));
+      err = std::max(err, std::abs(x[2][k] - x[0][k]));
+    }
+    EXPECT_LE(err, 1e-4f * std::max(scale, 1.0f)) << B;
+  }
+}
+
+// Several caller threads on one PreparedModel at once (as Python threads with
+// the GIL released), each spreading its batches over two threads of every
+// backend and taking its scratch from the model's pool: every caller gets the
+// serial bits, the redone (overflowing) states included. (CI runs the
+// parallel suite under ThreadSanitizer.)
+TEST(BatchDerivatives, ConcurrentCallersOnOnePreparedModelGetTheSerialBits) {
+  const Chain<double> model = bundled_arms()[0];
+  const PreparedModel prepared(model);
+  constexpr int kCallers = 4;
+  const int sizes[] = {301, 45};
+  std::vector<Batch> batches;
+  std::vector<Outputs> serial_fd, serial_id;
+  for (int B : sizes) {
+    batches.push_back(with_overflowing_states(model, B, {17, 200}));
+    const Batch& b = batches.back();
+    serial_fd.emplace_back(B, b.nv);
+    serial_id.emplace_back(B, b.nv);
+    const PreparedModel fresh(model);
+    batch_fd_derivatives(fresh, B, b.q.data(), b.v.data(), b.u.data(), serial_fd.back().fd(),
+                         threads(1));
+    batch_id_derivatives(fresh, B, b.q.data(), b.v.data(), b.u.data(), serial_id.back().id(),
+                         threads(1));
+  }
+  for (Backend backend : available_backends()) {
+    SCOPED_TRACE(std::string(backend_name(backend)));
+    std::vector<int> mismatches(kCallers, 0);
+    std::vector<std::thread> callers;
+    for (int c = 0; c < kCallers; ++c)
+      callers.emplace_back([&, c] {
+        for (int repeat = 0; repeat < 3; ++repeat)
+          for (size_t k = 0; k < batches.size(); ++k) {
+            const Batch& b = batches[(k + static_cast<size_t>(c)) % batches.size()];
+            const size_t i = (k + static_cast<size_t>(c)) % batches.size();
+            Outputs fd(b.B, b.nv), id(b.B, b.nv);
+            batch_fd_derivatives(prepared, b.B, b.q.data(), b.v.data(), b.u.data(), fd.fd(),
+                                 ParallelOptions{2, backend});
+            batch_id_derivatives(prepared, b.B, b.q.data(), b.v.data(), b.u.data(), id.id(),
+                                 ParallelOptions{2, backend});
+            mismatches[static_cast<size_t>(c)] +=
+                !fd.bitwise_equal(serial_fd[i]) + !id.bitwise_equal(serial_id[i]);
+          }
+      });
+    for (std::thread& t : callers) t.join();
+    for (int c = 0; c < kCallers; ++c) EXPECT_EQ(mismatches[static_cast<size_t>(c)], 0) << c;
+  }
 }
 
 }  // namespace
