@@ -5,9 +5,14 @@
 #include <string>
 
 #include "core/error.hpp"
+#include "simd/isa.hpp"
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
+#endif
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define SOADYN_LAYOUT_AVX 1
 #endif
 
 namespace soadyn::simd {
@@ -105,6 +110,55 @@ struct Block4<double, double> {
 };
 #endif
 
+#if defined(SOADYN_LAYOUT_AVX)
+// double → double on a CPU with AVX, selected at run time (this file is built
+// for the baseline): one 4 × 4 block is four 256-bit loads, four unpacks,
+// four 128-bit lane permutes and four stores — 16 instructions against the
+// SSE2 block's 24 — and the blocks of a column run on stepped pointers
+// (≈ 22 instructions a block against 35; callgrind). The same blocks as
+// for_each_block4, written out (a lambda would not inherit the target). Only
+// when the active ISA (simd/isa.hpp, SOADYN_ISA) is AVX2 or AVX-512, so that
+// forcing sse2 or scalar keeps the data movement to that ISA too. Values are
+// copied, never computed: every path gives the same bits.
+__attribute__((target("avx"), always_inline)) inline void block4_avx(const double* a,
+                                                                     std::ptrdiff_t lda, double* b,
+                                                                     std::ptrdiff_t ldb) {
+  const __m256d r0 = _mm256_loadu_pd(a), r1 = _mm256_loadu_pd(a + lda);
+  const __m256d r2 = _mm256_loadu_pd(a + 2 * lda), r3 = _mm256_loadu_pd(a + 3 * lda);
+  const __m256d t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+  const __m256d t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+  _mm256_storeu_pd(b, _mm256_permute2f128_pd(t0, t2, 0x20));
+  _mm256_storeu_pd(b + ldb, _mm256_permute2f128_pd(t1, t3, 0x20));
+  _mm256_storeu_pd(b + 2 * ldb, _mm256_permute2f128_pd(t0, t2, 0x31));
+  _mm256_storeu_pd(b + 3 * ldb, _mm256_permute2f128_pd(t1, t3, 0x31));
+}
+
+__attribute__((target("avx"))) void transpose_avx(const double* a, std::ptrdiff_t lda,
+                                                  std::ptrdiff_t m, std::ptrdiff_t n, double* b,
+                                                  std::ptrdiff_t ldb) {
+  for (std::ptrdiff_t j0 = 0; j0 < n; j0 += 4) {
+    const std::ptrdiff_t j = j0 + 4 <= n ? j0 : n - 4;
+    const double* a_j = a + j;
+    double* b_j = b + j * ldb;
+    std::ptrdiff_t i = 0;
+    for (; i + 4 <= m; i += 4) block4_avx(a_j + i * lda, lda, b_j + i, ldb);
+    if (i < m) block4_avx(a_j + (m - 4) * lda, lda, b_j + m - 4, ldb);
+  }
+}
+
+bool avx_transposes() {
+  static const bool avx = [] {
+    try {
+      const Isa isa = active_isa();
+      return isa == Isa::kAvx2 || isa == Isa::kAvx512;
+    } catch (const InputError&) {  // a bad SOADYN_ISA: the kernels report it
+      return false;
+    }
+  }();
+  return avx;
+}
+#endif
+
 // Calls f(k) for k = 0, 4, 8, … < n − 3 and, when 4 ∤ n, for k = n − 4 (n ≥ 4):
 // the last block overlaps its predecessor and is transposed twice into the
 // same values, so there are no scalar edges.
@@ -125,6 +179,10 @@ void transpose(const From* a, std::ptrdiff_t lda, std::ptrdiff_t m, std::ptrdiff
       for (std::ptrdiff_t j = 0; j < n; ++j) b[j * ldb + i] = static_cast<To>(a[i * lda + j]);
     return;
   }
+#if defined(SOADYN_LAYOUT_AVX)
+  if constexpr (std::is_same_v<From, double> && std::is_same_v<To, double>)
+    if (avx_transposes()) return transpose_avx(a, lda, m, n, b, ldb);
+#endif
   for_each_block4(n, [&](std::ptrdiff_t j) {
     const From* a_j = a + j;
     To* b_j = b + j * ldb;
