@@ -366,13 +366,11 @@ int rnea_deriv_block(const KernelModel<ScalarOf<T>>& model, T* records, T* deriv
                      const BlockArgs<ScalarOf<T>>& io) {
   using S = ScalarOf<T>;
   const int n = model.n_links;
-  const int nv = model.nv;
-  const KernelArg<S>& tau_out = io.out[0];
-  const KernelArg<S>& dq_out = io.out[1];
-  const KernelArg<S>& dv_out = io.out[2];
-  const KernelArg<S>& mass_out = io.out[3];
-  const bool with_tau = tau_out.data != nullptr;
-  const bool with_mass = mass_out.data != nullptr;
+  const KernelArg<S>& tau_arg = io.out[0];
+  const KernelArg<S>& dq_arg = io.out[1];
+  const KernelArg<S>& dv_arg = io.out[2];
+  const KernelArg<S>& mass_arg = io.out[3];
+  const bool with_tau = tau_arg.data != nullptr;
   const Vec3T<T> g = broadcast<T>(model.gravity);
   const Vec6T<T> base_acceleration{{{T(0), T(0), T(0)}},
                                    {{T(0) - g[0], T(0) - g[1], T(0) - g[2]}}};  // A(n+1) = −g
@@ -439,10 +437,19 @@ int rnea_deriv_block(const KernelModel<ScalarOf<T>>& model, T* records, T* deriv
   for (int b = n - 1; b >= 0; --b)
     with_column_kind(model.links[b], [&](auto kind_constant) {
       constexpr ColumnKind kind = decltype(kind_constant)::value;
-      const LinkConstants<S>& Lb = model.links[b];
+      // Locals, not captures: a store through an output row may alias any
+      // memory (the vector stores are may_alias), so GCC reloaded the captured
+      // rows' pointers and strides, nv, the records' and the links' addresses
+      // after every one (3.11 k → 2.93 k instructions a Panda state, AVX2).
+      const KernelArg<S> tau_out = tau_arg, dq_out = dq_arg, dv_out = dv_arg, mass_out = mass_arg;
+      const int nv = model.nv;
+      const bool with_mass = mass_out.data != nullptr;
+      T* const link_records = deriv;
+      const LinkConstants<S>* const links = model.links;
+      const LinkConstants<S>& Lb = links[b];
       const int ib = Lb.iv, rb = kind == ColumnKind::kGeneral ? Lb.nv : 1;
-      DerivLinkRecord<T>& d = deriv_link(deriv, b, Lb);
-      const DerivJointColumns<T>* cols = deriv_columns(deriv, b, Lb);
+      DerivLinkRecord<T>& d = deriv_link(link_records, b, Lb);
+      const DerivJointColumns<T>* cols = deriv_columns(link_records, b, Lb);
       Vec6T<T> Y_M[6], Y_q[6], Y_v[6];
       Vec3T<T> Y_B[6];  // Bᵀ J has no linear part
       for (int c = 0; c < rb; ++c) {
@@ -475,9 +482,9 @@ int rnea_deriv_block(const KernelModel<ScalarOf<T>>& model, T* records, T* deriv
       // (J(a)ᵀ X* Y = (X⁻¹ J(a))ᵀ Y) for the entries of rows a, R(b) J(b) moved
       // to O_a for those of rows b (Bᵀ J is a pure moment); one dot product each
       for (int a = parent_of(b); a >= 0; a = parent_of(a)) {
-        const LinkConstants<S>& La = model.links[a];
-        const DerivJointColumns<T>* cols_a = deriv_columns(deriv, a, La);
-        const Vec3T<T> r_ab = d.X.p - deriv_link(deriv, a, La).X.p;
+        const LinkConstants<S>& La = links[a];
+        const DerivJointColumns<T>* cols_a = deriv_columns(link_records, a, La);
+        const Vec3T<T> r_ab = d.X.p - deriv_link(link_records, a, La).X.p;
         if (column_kind(La) == ColumnKind::kAngular) {
           // the fast path, a revolute: J(a) = [z; 0] moved to O_b is [z; z × r]
           const DerivJointColumns<T>& ca = cols_a[0];
@@ -525,7 +532,7 @@ int rnea_deriv_block(const KernelModel<ScalarOf<T>>& model, T* records, T* deriv
       if (p >= 0) {
         // Eq. 17b, 25: f(k+1) += φ f(k), R(k+1) += φ R(k) φ*, B(k+1) += φ B(k) φ*,
         // φ a shift alone (one set of axes)
-        DerivLinkRecord<T>& dp = deriv_link(deriv, p, model.links[p]);
+        DerivLinkRecord<T>& dp = deriv_link(link_records, p, links[p]);
         const Vec3T<T> r = d.X.p - dp.X.p;
         dp.f = dp.f + shift_force(d.f, r);
         add_shifted(dp.R, d.R, r);
