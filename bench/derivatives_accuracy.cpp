@@ -92,10 +92,12 @@ Errors errors(const Chain<double>& model, const std::vector<RandomState>& states
   return e;
 }
 
-// Median seconds per state of batch_fd_derivatives<S> on one thread.
+// Median seconds per state of batch_fd_derivatives<S> on one thread, on a
+// PreparedModel as Python and the CLI call it.
 template <typename S>
 double seconds_per_state(const Chain<double>& model, const std::vector<RandomState>& states) {
-  const Chain<S> m = model.cast<S>();
+  const PreparedModel prepared(model);
+  const Chain<S>& m = *prepared.chain_in<S>();
   const auto B = static_cast<int>(states.size());
   const auto nv = static_cast<std::size_t>(m.nv());
   std::vector<S> q, v, u;
@@ -112,7 +114,7 @@ double seconds_per_state(const Chain<double>& model, const std::vector<RandomSta
   const auto start = std::chrono::steady_clock::now();
   do {
     const auto t0 = std::chrono::steady_clock::now();
-    batch_fd_derivatives<S>(m, B, q.data(), v.data(), u.data(), out, ParallelOptions{});
+    batch_fd_derivatives<S>(prepared, B, q.data(), v.data(), u.data(), out, ParallelOptions{});
     times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
                     B);
   } while (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() < 0.5 ||

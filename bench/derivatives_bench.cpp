@@ -45,7 +45,13 @@ constexpr int kBatch = 1024;
 
 struct Fixture {
   explicit Fixture(Chain<double> m)
-      : model(std::move(m)), ws(model), dws(model), id(model), fd(model), qdd(model.nv()) {
+      : model(std::move(m)),
+        prepared(model),
+        ws(model),
+        dws(model),
+        id(model),
+        fd(model),
+        qdd(model.nv()) {
     for (int s = 0; s < kBatch; ++s) {
       const RandomState r = random_state(model, static_cast<std::uint64_t>(s) + 1);
       states.push_back(r);
@@ -58,6 +64,7 @@ struct Fixture {
     for (std::vector<double>* m3 : {&out_dq, &out_dv, &out_dtau}) m3->resize(kBatch * nv * nv);
   }
   Chain<double> model;
+  PreparedModel prepared;  // what Python and the CLI call the batched derivatives on
   Workspace<double> ws;
   DerivativesWorkspace<double> dws;
   IdDerivatives<double> id;
@@ -148,7 +155,7 @@ void BM_FdDerivatives_Batch(benchmark::State& state, const std::string& model) {
   const ParallelOptions options{static_cast<int>(state.range(0)), default_backend()};
   for (auto _ : state) {
     const BatchReport report = batch_fd_derivatives(
-        f.model, kBatch, f.q.data(), f.v.data(), f.tau.data(),
+        f.prepared, kBatch, f.q.data(), f.v.data(), f.tau.data(),
         {f.out_qdd.data(), f.out_dq.data(), f.out_dv.data(), f.out_dtau.data()}, options);
     benchmark::DoNotOptimize(report.ok());
     benchmark::DoNotOptimize(f.out_dq.data());

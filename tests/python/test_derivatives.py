@@ -66,6 +66,31 @@ def test_one_state_and_thread_counts(panda):
     assert ids["dtau_dv"].shape == (7, 7) and ids["tau"].shape == (7,)
 
 
+def test_repeated_and_concurrent_calls_on_one_model_give_the_same_bits(panda):
+    """The model keeps the calls' scratch between calls and shares it between
+    threads (the GIL is released): a later call, other batch sizes and thread
+    counts in between, and calls from several Python threads at once all give
+    the bits of the first call."""
+    from concurrent.futures import ThreadPoolExecutor
+    q, v, tau = random_states(panda, 150)
+    first = panda.fd_derivatives(q, v, tau)
+    first_id = panda.id_derivatives(q, v, first["qdd"])
+    for n, threads in ((7, 2), (150, 2), (1, 1), (64, 1)):
+        panda.fd_derivatives(q[:n], v[:n], tau[:n], threads=threads)
+
+    def call(threads):
+        return (panda.fd_derivatives(q, v, tau, threads=threads),
+                panda.id_derivatives(q, v, first["qdd"], threads=threads))
+
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        results = list(pool.map(call, [1, 2, 1, 2, 2, 1, 2, 1]))
+    for fd, id_ in results:
+        for key in first:
+            assert np.array_equal(fd[key], first[key]), key
+        for key in first_id:
+            assert np.array_equal(id_[key], first_id[key]), key
+
+
 def test_quaternion_joints_have_nv_tangent_columns():
     # A free base and a ball shoulder: nq = nv + 2, the derivatives still nv × nv.
     model = soadyn.Model.from_file(os.path.join(MODELS, "humanoid_arm.json"))
