@@ -1,7 +1,6 @@
 #include "parallel/batch_derivatives.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <limits>
 #include <optional>
 #include <string>
@@ -10,6 +9,7 @@
 
 #include "core/derivatives_workspace.hpp"
 #include "core/error.hpp"
+#include "core/finite.hpp"
 #include "core/forward_dynamics_derivatives.hpp"
 #include "core/inverse_dynamics_derivatives.hpp"
 #include "core/kinematics.hpp"
@@ -27,24 +27,6 @@ using ConstMap = Eigen::Map<const VecX<S>>;
 template <typename S>
 using RowMajorMap = Eigen::Map<Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
 
-// Whether all n values are finite, in one pass without early exits: x − x is
-// 0 for a finite x and NaN for ±∞ and NaN, and a sum of such terms is 0
-// exactly when none is NaN, in any order — so eight independent partial sums,
-// which the compiler keeps in vector registers (an `&=` of compares it does
-// not vectorise: 190 instructions a Panda state against 40, callgrind).
-template <typename S>
-bool all_finite_branch_free(const S* x, std::size_t n) {
-  constexpr std::size_t kParts = 8;
-  S part[kParts] = {};
-  std::size_t k = 0;
-  for (; k + kParts <= n; k += kParts)
-    for (std::size_t j = 0; j < kParts; ++j) part[j] += x[k + j] - x[k + j];
-  S sum = 0;
-  for (; k < n; ++k) sum += x[k] - x[k];
-  for (const S p : part) sum += p;
-  return sum == S(0);
-}
-
 // Every state's q (finite, unit quaternions), v and the third vector (finite),
 // before any work; the first bad state throws InputError naming it. All-finite
 // arrays (the usual case) are accepted in one pass over each and, for a model
@@ -56,9 +38,9 @@ void check_states(const Chain<S>& model, int batch, const S* q, const S* v, cons
   if (batch < 0) throw InputError("batch size must not be negative");
   const int nq = model.nq(), nv = model.nv();
   const auto B = static_cast<std::size_t>(batch);
-  const bool finite = all_finite_branch_free(q, B * static_cast<std::size_t>(nq)) &&
-                      all_finite_branch_free(v, B * static_cast<std::size_t>(nv)) &&
-                      all_finite_branch_free(u, B * static_cast<std::size_t>(nv));
+  const bool finite = all_finite(q, B * static_cast<std::size_t>(nq)) &&
+                      all_finite(v, B * static_cast<std::size_t>(nv)) &&
+                      all_finite(u, B * static_cast<std::size_t>(nv));
   const bool quaternions =
       std::any_of(model.links().begin(), model.links().end(),
                   [](const Link<S>& l) { return l.joint.traits().has_quaternion(); });
@@ -141,13 +123,6 @@ void flag_non_finite(simd::SoaConstView<S> x, std::ptrdiff_t count, S* flags) {
     const S* row = x.row(r);
     for (std::ptrdiff_t k = 0; k < count; ++k) flags[k] += row[k] - row[k];
   }
-}
-
-template <typename S>
-bool all_finite(const S* x, std::size_t n) {
-  for (std::size_t k = 0; k < n; ++k)
-    if (!std::isfinite(x[k])) return false;
-  return true;
 }
 
 // The kernels' constants: BatchModel is derived from the double chain.
