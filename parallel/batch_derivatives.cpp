@@ -150,7 +150,7 @@ BatchReport for_each_tile(const Chain<S>& model, const simd::BatchModel<S>& kern
   for_each_block((B + T - 1) / T, options, [&](std::size_t block, int thread) {
     const std::size_t first = block * T;
     const auto t = static_cast<std::size_t>(thread);
-    if (!scratch[t]) scratch[t].emplace(pool.lease(model, kernels));
+    if (!scratch[t]) scratch[t].emplace(lease_scratch(pool, model, kernels));
     tile(**scratch[t], first, std::min(T, B - first), reports[t]);
   });
   BatchReport report(B);

@@ -42,30 +42,7 @@ DerivativeScratch<S>::DerivativeScratch(const Chain<S>& model, const simd::Batch
   data_.reset(static_cast<S*>(::operator new[](size * sizeof(S), std::align_val_t{64})));
 }
 
-template <typename S>
-DerivativeScratchPool<S>::Lease::~Lease() {
-  if (!scratch_) return;
-  const std::lock_guard<std::mutex> lock(pool_->mutex_);
-  pool_->idle_.push_back(std::move(scratch_));
-}
-
-template <typename S>
-typename DerivativeScratchPool<S>::Lease DerivativeScratchPool<S>::lease(
-    const Chain<S>& model, const simd::BatchModel<S>& kernels) {
-  {
-    const std::lock_guard<std::mutex> lock(mutex_);
-    if (!idle_.empty()) {
-      std::unique_ptr<DerivativeScratch<S>> scratch = std::move(idle_.back());
-      idle_.pop_back();
-      return {this, std::move(scratch)};
-    }
-  }
-  return {this, std::make_unique<DerivativeScratch<S>>(model, kernels)};
-}
-
 template class DerivativeScratch<float>;
 template class DerivativeScratch<double>;
-template class DerivativeScratchPool<float>;
-template class DerivativeScratchPool<double>;
 
 }  // namespace soadyn

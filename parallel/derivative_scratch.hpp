@@ -14,25 +14,22 @@
 // from an earlier call of any batch size gives the same bits as a fresh one
 // (tests/parallel/batch_derivatives_test.cpp).
 //
-// DerivativeScratchPool<S> hands scratch out for the length of one call and
-// takes it back: a thread of a call leases one, uses it alone and the lease
-// returns it to the pool when it ends; the pool makes a new one when none is
-// idle. Leasing locks the pool's mutex once a thread a call, so any number of
-// calls on one model may run at once (Python releases the GIL) and each
-// owns the scratch it leased. After the first calls nothing is allocated
-// but the per-call bookkeeping (one lease slot and one report per thread).
-// A PreparedModel keeps one pool per precision (PreparedModel::derivative_scratch),
-// and the pool's scratch is sized for that model only.
+// DerivativeScratchPool<S> (parallel/object_pool.hpp) hands scratch out for
+// the length of one call: each thread of a call leases one and uses it alone,
+// so any number of calls on one model may run at once (Python releases the
+// GIL). After the first calls nothing is allocated but the per-call
+// bookkeeping (one lease slot and one report per thread). A PreparedModel
+// keeps one pool per precision, sized for that model only.
 #pragma once
 
 #include <cstddef>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <vector>
 
 #include "core/chain.hpp"
 #include "core/derivatives_workspace.hpp"
+#include "parallel/object_pool.hpp"
 #include "simd/batch_dynamics.hpp"
 
 namespace soadyn {
@@ -83,37 +80,19 @@ class DerivativeScratch {
   std::optional<Reference> reference_;
 };
 
+// The scratch of a PreparedModel's calls (PreparedModel::derivative_scratch)
+// or of one call on a bare Chain; every lease of one pool names the same model.
 template <typename S>
-class DerivativeScratchPool {
- public:
-  // A scratch for as long as the lease lives; back to the pool when it ends.
-  class Lease {
-   public:
-    Lease(Lease&& other) noexcept = default;
-    Lease& operator=(Lease&&) = delete;
-    ~Lease();
-    DerivativeScratch<S>& operator*() const { return *scratch_; }
+using DerivativeScratchPool = ObjectPool<DerivativeScratch<S>>;
 
-   private:
-    friend class DerivativeScratchPool;
-    Lease(DerivativeScratchPool* pool, std::unique_ptr<DerivativeScratch<S>> scratch)
-        : pool_(pool), scratch_(std::move(scratch)) {}
-    DerivativeScratchPool* pool_;
-    std::unique_ptr<DerivativeScratch<S>> scratch_;
-  };
-
-  // An idle scratch, or a new one for `model` (whose kernels' table is `kernels`):
-  // every lease of one pool must name the same model.
-  Lease lease(const Chain<S>& model, const simd::BatchModel<S>& kernels);
-
- private:
-  std::mutex mutex_;
-  std::vector<std::unique_ptr<DerivativeScratch<S>>> idle_;
-};
+template <typename S>
+typename DerivativeScratchPool<S>::Lease lease_scratch(DerivativeScratchPool<S>& pool,
+                                                       const Chain<S>& model,
+                                                       const simd::BatchModel<S>& kernels) {
+  return pool.lease([&] { return std::make_unique<DerivativeScratch<S>>(model, kernels); });
+}
 
 extern template class DerivativeScratch<float>;
 extern template class DerivativeScratch<double>;
-extern template class DerivativeScratchPool<float>;
-extern template class DerivativeScratchPool<double>;
 
 }  // namespace soadyn

@@ -1,7 +1,6 @@
 #include "parallel/prepared_model.hpp"
 
-#include <mutex>
-#include <vector>
+#include <memory>
 
 #include "parallel/derivative_scratch.hpp"
 #include "simd/batch_dynamics.hpp"
@@ -9,52 +8,28 @@
 
 namespace soadyn {
 
-template <typename S>
-struct PreparedModel::Borrowed<S>::Pool {
-  std::mutex mutex;
-  std::vector<std::unique_ptr<simd::BatchWorkspace<S>>> idle;
-};
+namespace {
 
+// A workspace with the staged rows of every kernel family.
 template <typename S>
-PreparedModel::Borrowed<S>::Borrowed(std::shared_ptr<Pool> pool,
-                                     std::unique_ptr<simd::BatchWorkspace<S>> ws)
-    : pool_(std::move(pool)), ws_(std::move(ws)) {}
-
-template <typename S>
-PreparedModel::Borrowed<S>::Borrowed(Borrowed&&) noexcept = default;
-
-template <typename S>
-PreparedModel::Borrowed<S>::Borrowed::~Borrowed() {
-  if (!ws_) return;
-  const std::lock_guard<std::mutex> lock(pool_->mutex);
-  pool_->idle.push_back(std::move(ws_));
+PreparedModel::Borrowed<S> borrow(ObjectPool<simd::BatchWorkspace<S>>& pool,
+                                  const simd::BatchModel<S>& kernels) {
+  return pool.lease([&] {
+    return std::make_unique<simd::BatchWorkspace<S>>(kernels, simd::crba_staged_rows(kernels));
+  });
 }
 
-template <typename S>
-PreparedModel::Borrowed<S> PreparedModel::borrow(
-    const std::shared_ptr<typename Borrowed<S>::Pool>& pool, const simd::BatchModel<S>& kernels) {
-  {
-    const std::lock_guard<std::mutex> lock(pool->mutex);
-    if (!pool->idle.empty()) {
-      std::unique_ptr<simd::BatchWorkspace<S>> ws = std::move(pool->idle.back());
-      pool->idle.pop_back();
-      return {pool, std::move(ws)};
-    }
-  }
-  // staged rows for every kernel family
-  return {pool,
-          std::make_unique<simd::BatchWorkspace<S>>(kernels, simd::crba_staged_rows(kernels))};
-}
+}  // namespace
 
 PreparedModel::PreparedModel(const Chain<double>& chain)
     : chain_(std::make_shared<const Chain<double>>(chain)),
       chain_f32_(std::make_shared<const Chain<float>>(chain.cast<float>())),
       kernels_f64_(std::make_shared<const simd::BatchModel<double>>(chain)),
       kernels_f32_(std::make_shared<const simd::BatchModel<float>>(chain)),
-      pool_f64_(std::make_shared<Borrowed<double>::Pool>()),
-      pool_f32_(std::make_shared<Borrowed<float>::Pool>()),
-      derivative_scratch_f64_(std::make_shared<DerivativeScratchPool<double>>()),
-      derivative_scratch_f32_(std::make_shared<DerivativeScratchPool<float>>()) {}
+      workspaces_f64_(std::make_shared<ObjectPool<simd::BatchWorkspace<double>>>()),
+      workspaces_f32_(std::make_shared<ObjectPool<simd::BatchWorkspace<float>>>()),
+      derivative_scratch_f64_(std::make_shared<ObjectPool<DerivativeScratch<double>>>()),
+      derivative_scratch_f32_(std::make_shared<ObjectPool<DerivativeScratch<float>>>()) {}
 
 template <>
 const std::shared_ptr<const Chain<double>>& PreparedModel::chain_in<double>() const {
@@ -74,23 +49,20 @@ const simd::BatchModel<float>& PreparedModel::kernels<float>() const {
 }
 template <>
 PreparedModel::Borrowed<double> PreparedModel::borrow_workspace<double>() const {
-  return borrow<double>(pool_f64_, *kernels_f64_);
+  return borrow(*workspaces_f64_, *kernels_f64_);
 }
 template <>
 PreparedModel::Borrowed<float> PreparedModel::borrow_workspace<float>() const {
-  return borrow<float>(pool_f32_, *kernels_f32_);
+  return borrow(*workspaces_f32_, *kernels_f32_);
 }
 
 template <>
-DerivativeScratchPool<double>& PreparedModel::derivative_scratch<double>() const {
+ObjectPool<DerivativeScratch<double>>& PreparedModel::derivative_scratch<double>() const {
   return *derivative_scratch_f64_;
 }
 template <>
-DerivativeScratchPool<float>& PreparedModel::derivative_scratch<float>() const {
+ObjectPool<DerivativeScratch<float>>& PreparedModel::derivative_scratch<float>() const {
   return *derivative_scratch_f32_;
 }
-
-template class PreparedModel::Borrowed<double>;
-template class PreparedModel::Borrowed<float>;
 
 }  // namespace soadyn

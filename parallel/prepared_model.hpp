@@ -5,12 +5,11 @@
 // Immutable and cheap to copy (shared parts); any number of threads may use
 // one at once. The Python Model keeps one; the CLI makes one per model.
 //
-// It also keeps a pool of kernel workspaces for one-state calls
-// (borrow_workspace): a caller takes one, uses it alone and gives it back
-// when the Borrowed handle goes, so repeated one-state calls allocate
-// nothing after the first (parallel/batch_eval.hpp), and a pool of the
-// batched derivatives' per-thread scratch (derivative_scratch: the SoA tiles
-// and kernel workspace of parallel/derivative_scratch.hpp), so repeated
+// It also keeps two pools (parallel/object_pool.hpp): kernel workspaces for
+// one-state calls (borrow_workspace), so repeated one-state calls allocate
+// nothing after the first (parallel/batch_eval.hpp), and the batched
+// derivatives' per-thread scratch (derivative_scratch: the SoA tiles and
+// kernel workspace of parallel/derivative_scratch.hpp), so repeated
 // batch_fd_derivatives / batch_id_derivatives calls allocate only their
 // bookkeeping. The pools are the only mutable part, each behind its mutex;
 // copies share them.
@@ -19,6 +18,7 @@
 #include <memory>
 
 #include "core/chain.hpp"
+#include "parallel/object_pool.hpp"
 
 namespace soadyn {
 
@@ -29,7 +29,7 @@ template <typename S>
 class BatchWorkspace;
 }  // namespace simd
 template <typename S>
-class DerivativeScratchPool;
+class DerivativeScratch;
 
 class PreparedModel {
  public:
@@ -44,43 +44,25 @@ class PreparedModel {
   const simd::BatchModel<S>& kernels() const;
 
   // A workspace for this model's kernels (every family, one call at a time)
-  // for as long as the handle lives; back to the pool when it goes.
+  // for as long as the lease lives; back to the pool when it ends.
   template <typename S>
-  class Borrowed {
-   public:
-    Borrowed(Borrowed&&) noexcept;
-    Borrowed& operator=(Borrowed&&) = delete;
-    ~Borrowed();
-    simd::BatchWorkspace<S>& operator*() const { return *ws_; }
-
-   private:
-    friend class PreparedModel;
-    struct Pool;
-    Borrowed(std::shared_ptr<Pool> pool, std::unique_ptr<simd::BatchWorkspace<S>> ws);
-    std::shared_ptr<Pool> pool_;
-    std::unique_ptr<simd::BatchWorkspace<S>> ws_;
-  };
+  using Borrowed = typename ObjectPool<simd::BatchWorkspace<S>>::Lease;
   template <typename S>
   Borrowed<S> borrow_workspace() const;
 
-  // The pool of this model's batched-derivative scratch in precision S
-  // (thread-safe: leases are taken under its mutex).
+  // The pool of this model's batched-derivative scratch in precision S.
   template <typename S>
-  DerivativeScratchPool<S>& derivative_scratch() const;
+  ObjectPool<DerivativeScratch<S>>& derivative_scratch() const;
 
  private:
-  template <typename S>
-  static Borrowed<S> borrow(const std::shared_ptr<typename Borrowed<S>::Pool>& pool,
-                            const simd::BatchModel<S>& kernels);
-
   std::shared_ptr<const Chain<double>> chain_;
   std::shared_ptr<const Chain<float>> chain_f32_;
   std::shared_ptr<const simd::BatchModel<double>> kernels_f64_;
   std::shared_ptr<const simd::BatchModel<float>> kernels_f32_;
-  std::shared_ptr<Borrowed<double>::Pool> pool_f64_;
-  std::shared_ptr<Borrowed<float>::Pool> pool_f32_;
-  std::shared_ptr<DerivativeScratchPool<double>> derivative_scratch_f64_;
-  std::shared_ptr<DerivativeScratchPool<float>> derivative_scratch_f32_;
+  std::shared_ptr<ObjectPool<simd::BatchWorkspace<double>>> workspaces_f64_;
+  std::shared_ptr<ObjectPool<simd::BatchWorkspace<float>>> workspaces_f32_;
+  std::shared_ptr<ObjectPool<DerivativeScratch<double>>> derivative_scratch_f64_;
+  std::shared_ptr<ObjectPool<DerivativeScratch<float>>> derivative_scratch_f32_;
 };
 
 template <>
@@ -96,8 +78,8 @@ PreparedModel::Borrowed<double> PreparedModel::borrow_workspace<double>() const;
 template <>
 PreparedModel::Borrowed<float> PreparedModel::borrow_workspace<float>() const;
 template <>
-DerivativeScratchPool<double>& PreparedModel::derivative_scratch<double>() const;
+ObjectPool<DerivativeScratch<double>>& PreparedModel::derivative_scratch<double>() const;
 template <>
-DerivativeScratchPool<float>& PreparedModel::derivative_scratch<float>() const;
+ObjectPool<DerivativeScratch<float>>& PreparedModel::derivative_scratch<float>() const;
 
 }  // namespace soadyn
