@@ -18,6 +18,24 @@
 
 namespace soadyn {
 
+namespace simd {
+template <typename S>
+class BatchFrames;
+template <typename S>
+class BatchWorkspace;
+}  // namespace simd
+
+// The frames forward_with_frames computes besides β̇ (layouts of
+// simd/batch_frames.hpp, rows of the block's stride): ws is the caller's, made
+// with frames.staged_rows(); velocities may be null.
+template <typename S>
+struct FramesRequest {
+  const simd::BatchFrames<S>& frames;
+  simd::BatchWorkspace<S>& ws;
+  S* poses;
+  S* velocities;
+};
+
 template <typename S>
 class BlockDynamics {
  public:
@@ -27,6 +45,15 @@ class BlockDynamics {
   // receives each state's outcome (ok when computed).
   virtual void forward(const S* q, const S* v, const S* tau, S* qdd, std::size_t count,
                        std::ptrdiff_t stride, int thread, StateStatus* status = nullptr) = 0;
+  // forward() that also writes the frames of `request` at the same states,
+  // read off the dynamics' own base-to-tip pass (simd::batch_aba_frames).
+  // Returns false, having done nothing, when this implementation has no such
+  // pass (the reference): then call forward() and compute the frames apart.
+  virtual bool forward_with_frames(const S* /*q*/, const S* /*v*/, const S* /*tau*/, S* /*qdd*/,
+                                   std::size_t /*count*/, std::ptrdiff_t /*stride*/, int /*thread*/,
+                                   StateStatus* /*status*/, const FramesRequest<S>& /*request*/) {
+    return false;
+  }
   // The gravity torque rnea(q, 0, 0).
   virtual void gravity(const S* q, S* g, std::size_t count, std::ptrdiff_t stride, int thread) = 0;
   // "reference" or the SIMD kernel's ISA name.

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <stdexcept>
 #include <vector>
 
 #include "core/chain.hpp"
@@ -28,7 +29,11 @@ class BlockStepper {
     for (int t = 0; t < threads; ++t) scratch_.emplace_back(nq_, nv_, bs_);
   }
 
-  void step(Integrator integrator, BlockDynamics<S>& dyn, BlockView<S> x, S dt, int thread) {
+  // With `frames` (the SIMD dynamics only: BlockDynamics::forward_with_frames)
+  // the step's first dynamics evaluation, the one at its starting state (x as
+  // given) under every integrator, also writes those frames.
+  void step(Integrator integrator, BlockDynamics<S>& dyn, BlockView<S> x, S dt, int thread,
+            const FramesRequest<S>* frames = nullptr) {
     Scratch& s = scratch_[static_cast<std::size_t>(thread)];
     copy(x.q, s.q_prev, nq_);
     copy(x.v, s.v_prev, nv_);
@@ -36,17 +41,17 @@ class BlockStepper {
     switch (integrator) {
       case Integrator::kSemiImplicitEuler:
         // v ← v + dt β̇(q, v);  q ← q ⊕ dt v
-        accelerations(dyn, x.q, x.v, x.tau, s, s.a, thread);
+        accelerations(dyn, x.q, x.v, x.tau, s, s.a, thread, frames);
         axpy(dt, s.a.data(), x.v, nv_);
         integrate(s.q_prev.data(), x.v, dt, x.q);
         break;
       case Integrator::kExplicitEuler:
         // q ← q ⊕ dt v;  v ← v + dt β̇(q, v)   (both from the old state)
-        accelerations(dyn, x.q, x.v, x.tau, s, s.a, thread);
+        accelerations(dyn, x.q, x.v, x.tau, s, s.a, thread, frames);
         integrate(s.q_prev.data(), s.v_prev.data(), dt, x.q);
         axpy(dt, s.a.data(), x.v, nv_);
         break;
-      case Integrator::kRk4: rk4(dyn, x, dt, s, thread); break;
+      case Integrator::kRk4: rk4(dyn, x, dt, s, thread, frames); break;
     }
   }
 
@@ -158,16 +163,20 @@ class BlockStepper {
     for (std::size_t i = 0; i < n; ++i) y[i] += alpha * x[i];
   }
 
-  // β̇(q, v) with the damping force: T − d ⊙ v.
+  // β̇(q, v) with the damping force: T − d ⊙ v (and the frames of q, v when asked).
   void accelerations(BlockDynamics<S>& dyn, const S* q, const S* v, const S* tau, Scratch& s,
-                     std::vector<S>& out, int thread) {
+                     std::vector<S>& out, int thread, const FramesRequest<S>* frames = nullptr) {
     for (int j = 0; j < model_.nv(); ++j) {
       const S d = model_.damping()[j];
       const std::size_t row = static_cast<std::size_t>(j) * bs_;
       for (std::size_t i = 0; i < bs_; ++i) s.tau_eff[row + i] = tau[row + i] - d * v[row + i];
     }
-    dyn.forward(q, v, s.tau_eff.data(), out.data(), bs_, static_cast<std::ptrdiff_t>(bs_), thread,
-                s.stage_failure.data());
+    const auto stride = static_cast<std::ptrdiff_t>(bs_);
+    if (!frames)
+      dyn.forward(q, v, s.tau_eff.data(), out.data(), bs_, stride, thread, s.stage_failure.data());
+    else if (!dyn.forward_with_frames(q, v, s.tau_eff.data(), out.data(), bs_, stride, thread,
+                                      s.stage_failure.data(), *frames))
+      throw std::logic_error("BlockStepper: frames asked of dynamics without a frames pass");
     for (std::size_t i = 0; i < bs_; ++i)
       if (s.dynamics_failure[i] == Failure::kNone) s.dynamics_failure[i] = s.stage_failure[i].kind;
   }
@@ -194,10 +203,11 @@ class BlockStepper {
   }
 
   // Classical RK4 on (q, v) with configuration stages q ⊕ c·dt·v_stage.
-  void rk4(BlockDynamics<S>& dyn, BlockView<S> x, S dt, Scratch& s, int thread) {
+  void rk4(BlockDynamics<S>& dyn, BlockView<S> x, S dt, Scratch& s, int thread,
+           const FramesRequest<S>* frames) {
     const S half = dt / S(2);
     // Stage 1 at (q, v).
-    accelerations(dyn, x.q, x.v, x.tau, s, s.a, thread);
+    accelerations(dyn, x.q, x.v, x.tau, s, s.a, thread, frames);
     std::copy(s.v_prev.begin(), s.v_prev.end(), s.v_sum.begin());
     std::copy(s.a.begin(), s.a.end(), s.a_sum.begin());
     // Stages 2, 3 at the half step, 4 at the full step, each from the previous stage's slopes.

@@ -111,6 +111,9 @@ class Rollout {
     st_.limit_violations.assign(B, 0);
     st_.saturated_steps.assign(B, 0);
     tiles_.load(q0, v0);
+    pending_frames_.assign(tiles_.n_blocks(), -1);
+    out_ = &out;
+    records_ = recorded.size();
     if (controls_.callback) {
       callback_q_.resize(B * static_cast<std::size_t>(model_.nq()));
       callback_v_.resize(B * static_cast<std::size_t>(model_.nv()));
@@ -119,9 +122,9 @@ class Rollout {
 
     const auto start = std::chrono::steady_clock::now();
     if (controls_.callback)
-      run_step_major(recorded, out);
+      run_step_major(recorded);
     else
-      run_block_major(recorded, out);
+      run_block_major(recorded);
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     for (std::size_t b = 0; b < B; ++b) {
@@ -137,36 +140,46 @@ class Rollout {
   // Without a callback the blocks are independent: each thread carries its
   // blocks through all steps (no join per step). progress() is called by the
   // thread stepping block 0; every block checks cancel after each step.
-  void run_block_major(const std::vector<int>& recorded, const RolloutBuffers& out) {
+  void run_block_major(const std::vector<int>& recorded) {
     for_each_block(tiles_.n_blocks(), o_.parallel, [&](std::size_t block, int thread) {
-      std::size_t next_record = 0;
-      for (int step = 0; step < o_.steps; ++step) {
-        step_block(block, thread, step);
-        if (next_record < recorded.size() && recorded[next_record] == step + 1)
-          record_block(block, thread, next_record++, recorded.size(), out);
-        if (block == 0 && o_.progress) o_.progress(step + 1);
-        if (o_.cancel && o_.cancel->load(std::memory_order_relaxed) && step + 1 < o_.steps)
-          throw RolloutCancelled(step + 1);
+      try {
+        std::size_t next_record = 0;
+        for (int step = 0; step < o_.steps; ++step) {
+          step_block(block, thread, step);
+          if (next_record < recorded.size() && recorded[next_record] == step + 1)
+            record_block(block, thread, next_record++, step + 1);
+          if (block == 0 && o_.progress) o_.progress(step + 1);
+          if (o_.cancel && o_.cancel->load(std::memory_order_relaxed) && step + 1 < o_.steps)
+            throw RolloutCancelled(step + 1);
+        }
+      } catch (...) {
+        flush_frames(block, thread);
+        throw;
       }
     });
   }
 
   // A callback sees the whole batch before each step: the blocks join every step.
-  void run_step_major(const std::vector<int>& recorded, const RolloutBuffers& out) {
+  void run_step_major(const std::vector<int>& recorded) {
     std::size_t next_record = 0;
-    for (int step = 0; step < o_.steps; ++step) {
-      call_back(step);
-      for_each_block(tiles_.n_blocks(), o_.parallel,
-                     [&](std::size_t block, int thread) { step_block(block, thread, step); });
-      if (next_record < recorded.size() && recorded[next_record] == step + 1) {
-        for_each_block(tiles_.n_blocks(), o_.parallel, [&](std::size_t block, int thread) {
-          record_block(block, thread, next_record, recorded.size(), out);
-        });
-        ++next_record;
+    try {
+      for (int step = 0; step < o_.steps; ++step) {
+        call_back(step);
+        for_each_block(tiles_.n_blocks(), o_.parallel,
+                       [&](std::size_t block, int thread) { step_block(block, thread, step); });
+        if (next_record < recorded.size() && recorded[next_record] == step + 1) {
+          for_each_block(tiles_.n_blocks(), o_.parallel, [&](std::size_t block, int thread) {
+            record_block(block, thread, next_record, step + 1);
+          });
+          ++next_record;
+        }
+        if (o_.progress) o_.progress(step + 1);
+        if (o_.cancel && o_.cancel->load(std::memory_order_relaxed) && step + 1 < o_.steps)
+          throw RolloutCancelled(step + 1);
       }
-      if (o_.progress) o_.progress(step + 1);
-      if (o_.cancel && o_.cancel->load(std::memory_order_relaxed) && step + 1 < o_.steps)
-        throw RolloutCancelled(step + 1);
+    } catch (...) {
+      for (std::size_t block = 0; block < tiles_.n_blocks(); ++block) flush_frames(block, 0);
+      throw;
     }
   }
 
@@ -200,7 +213,16 @@ class Rollout {
     BlockView<S> t = tiles_.block(block);
     unsigned char* saturated = saturated_[static_cast<std::size_t>(thread)].data();
     law_.evaluate(*dynamics_, tiles_, block, t, step, bool(controls_.callback), thread, saturated);
-    stepper_.step(o_.integrator, *dynamics_, t, S(o_.dt), thread);
+    // A record whose frames are still to come gets them from this step's
+    // first dynamics evaluation, which runs on the recorded state.
+    if (pending_frames_[block] >= 0) {
+      const FramesRequest<S> request = frames_.request(thread, with_velocities());
+      stepper_.step(o_.integrator, *dynamics_, t, S(o_.dt), thread, &request);
+      copy_frames(block, thread, static_cast<std::size_t>(pending_frames_[block]));
+      pending_frames_[block] = -1;
+    } else {
+      stepper_.step(o_.integrator, *dynamics_, t, S(o_.dt), thread);
+    }
     stepper_.classify(t, S(o_.divergence_limit), thread);
     if (o_.joint_limits == JointLimitMode::kClamp) stepper_.clamp_to_limits(t);
     // Flag, freeze and count, state by state (a failed trajectory and the
@@ -223,33 +245,77 @@ class Rollout {
     for (std::size_t s = real; s < tiles_.block_size(); ++s) stepper_.restore(t, s, thread);
   }
 
-  void record_block(std::size_t block, int thread, std::size_t rec, std::size_t records,
-                    const RolloutBuffers& out) {
+  // Record `rec`, taken after step `steps_done`: q and v now; the frames now
+  // only when no later step of this block will evaluate the recorded state
+  // (the last step, the reference engine), else by that step (step_block).
+  void record_block(std::size_t block, int thread, std::size_t rec, int steps_done) {
     BlockView<S> t = tiles_.block(block);
-    const std::size_t bs = tiles_.block_size();
+    const std::size_t bs = tiles_.block_size(), R = records_;
     const auto nq = static_cast<std::size_t>(model_.nq());
     const auto nv = static_cast<std::size_t>(model_.nv());
-    const std::size_t R = records;
-    const std::size_t F = o_.record_frames.size();
-    const bool with_velocities = out.frame_velocities != nullptr;
-    if (F > 0) frames_.compute(t.q, t.v, thread, with_velocities);
-    const S* poses = frames_.poses(thread);
-    const S* velocities = with_velocities ? frames_.velocities(thread) : nullptr;
     for (std::size_t s = 0; s < bs; ++s) {
       if (!tiles_.is_real(block, s)) continue;
       const std::size_t state = tiles_.state_of(block, s);
       for (std::size_t j = 0; j < nq; ++j)
-        out.q[(state * R + rec) * nq + j] = double(t.q[j * bs + s]);
+        out_->q[(state * R + rec) * nq + j] = double(t.q[j * bs + s]);
       for (std::size_t j = 0; j < nv; ++j)
-        out.v[(state * R + rec) * nv + j] = double(t.v[j * bs + s]);
-      for (std::size_t f = 0; f < F; ++f) {
-        double* pose = out.frame_poses + ((state * R + rec) * F + f) * 7;
-        for (std::size_t k = 0; k < 7; ++k) pose[k] = double(poses[(7 * f + k) * bs + s]);
-        if (!velocities) continue;
-        double* vel = out.frame_velocities + ((state * R + rec) * F + f) * 6;
-        for (std::size_t k = 0; k < 6; ++k) vel[k] = double(velocities[(6 * f + k) * bs + s]);
+        out_->v[(state * R + rec) * nv + j] = double(t.v[j * bs + s]);
+    }
+    if (frames_.size() == 0) return;
+    if (frames_.from_dynamics() && steps_done < o_.steps) {
+      pending_frames_[block] = static_cast<int>(rec);
+      return;
+    }
+    frames_.compute(t.q, t.v, thread, with_velocities());
+    copy_frames(block, thread, rec);
+  }
+
+  bool with_velocities() const { return out_->frame_velocities != nullptr; }
+
+  // Thread `thread`'s frame rows of `block` into record `rec`.
+  void copy_frames(std::size_t block, int thread, std::size_t rec) {
+    copy_frame_rows<7>(frames_.poses(thread), block, rec, out_->frame_poses);
+    if (with_velocities())
+      copy_frame_rows<6>(frames_.velocities(thread), block, rec, out_->frame_velocities);
+  }
+
+  // Component k of frame f of slot s, rows[(Width f + k) block_size + s], to
+  // out[((state R + rec) F + f) Width + k]: state by state, the Width
+  // components of a frame unrolled.
+  template <std::size_t Width>
+  void copy_frame_rows(const S* rows, std::size_t block, std::size_t rec, double* out) const {
+    const std::size_t bs = tiles_.block_size(), R = records_, real = tiles_.count(block);
+    const auto F = static_cast<std::size_t>(frames_.size());
+    for (std::size_t s = 0; s < real; ++s) {
+      double* o = out + ((block * bs + s) * R + rec) * F * Width;
+      for (std::size_t f = 0; f < F; ++f, o += Width) {
+        const S* from = rows + Width * f * bs + s;
+        for (std::size_t k = 0; k < Width; ++k) o[k] = double(from[k * bs]);
       }
     }
+  }
+
+  // When the rollout stops (an exception) with a record's frames still to
+  // come: they are computed from the record's q and v (S values, so exact),
+  // so that every record taken holds its frames.
+  void flush_frames(std::size_t block, int thread) {
+    if (pending_frames_[block] < 0) return;
+    const auto rec = static_cast<std::size_t>(pending_frames_[block]);
+    pending_frames_[block] = -1;
+    const std::size_t bs = tiles_.block_size(), R = records_;
+    const auto nq = static_cast<std::size_t>(model_.nq());
+    const auto nv = static_cast<std::size_t>(model_.nv());
+    std::vector<S> q(nq * bs), v(nv * bs);
+    for (std::size_t s = 0; s < bs; ++s) {
+      // padding slots repeat the block's first state
+      const std::size_t state = tiles_.state_of(block, tiles_.is_real(block, s) ? s : 0);
+      for (std::size_t j = 0; j < nq; ++j)
+        q[j * bs + s] = static_cast<S>(out_->q[(state * R + rec) * nq + j]);
+      for (std::size_t j = 0; j < nv; ++j)
+        v[j * bs + s] = static_cast<S>(out_->v[(state * R + rec) * nv + j]);
+    }
+    frames_.compute(q.data(), v.data(), thread, with_velocities());
+    copy_frames(block, thread, rec);
   }
 
   const PreparedModel prepared_;
@@ -263,6 +329,10 @@ class Rollout {
   BlockControlLaw<S> law_;
   std::vector<std::vector<unsigned char>> saturated_;  // per thread, one flag per slot
   RolloutFrames<S> frames_;
+  // per block: the record whose frames its next step writes, or −1
+  std::vector<int> pending_frames_;
+  const RolloutBuffers* out_ = nullptr;  // run()'s
+  std::size_t records_ = 0;
   std::vector<double> callback_q_, callback_v_, callback_tau_;
   Status st_;
 };

@@ -58,6 +58,19 @@ template <typename S>
 RolloutFrames<S>::RolloutFrames(RolloutFrames&&) noexcept = default;
 
 template <typename S>
+bool RolloutFrames<S>::from_dynamics() const {
+  return engine_->kernels != nullptr;
+}
+
+template <typename S>
+FramesRequest<S> RolloutFrames<S>::request(int thread, bool with_velocities) {
+  Engine& e = *engine_;
+  Rows& out = rows_[static_cast<std::size_t>(thread)];
+  return {*e.simd_frames, e.simd_ws[static_cast<std::size_t>(thread)], out.poses.data(),
+          with_velocities ? out.velocities.data() : nullptr};
+}
+
+template <typename S>
 void RolloutFrames<S>::compute(const S* q, const S* v, int thread, bool with_velocities) {
   Engine& e = *engine_;
   Rows& out = rows_[static_cast<std::size_t>(thread)];

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "core/chain.hpp"
+#include "parallel/block_dynamics.hpp"
 #include "parallel/prepared_model.hpp"
 
 namespace soadyn {
@@ -37,9 +38,16 @@ class RolloutFrames {
   RolloutFrames(RolloutFrames&&) noexcept;
 
   int size() const { return n_frames_; }
+  // Whether the frames can be read off the dynamics' pass (the SIMD kernels,
+  // and at least one frame): request() is then usable.
+  bool from_dynamics() const;
   // Computes the frames of the block (q: nq × block_size, v: nv × block_size)
   // into thread `thread`'s rows; with_velocities = false skips the velocities.
   void compute(const S* q, const S* v, int thread, bool with_velocities);
+  // The request that makes a step's first dynamics evaluation
+  // (BlockStepper::step, BlockDynamics::forward_with_frames) write the frames
+  // of the block's state at its start into thread `thread`'s rows.
+  FramesRequest<S> request(int thread, bool with_velocities);
   // After compute(): thread `thread`'s rows, SoA with stride block_size —
   // component k (0 … 6) of frame f's pose in block slot s at
   // poses(thread)[(7 f + k) · block_size + s], its velocity's (0 … 5) at

@@ -14,6 +14,7 @@
 #include "parallel/prepared_model.hpp"
 #include "parallel/reference_dynamics.hpp"
 #include "simd/batch_dynamics.hpp"
+#include "simd/batch_frames.hpp"
 
 namespace soadyn {
 
@@ -29,34 +30,34 @@ class SimdDynamics final : public BlockDynamics<S> {
 
   void forward(const S* q, const S* v, const S* tau, S* qdd, std::size_t count,
                std::ptrdiff_t stride, int thread, StateStatus* status) override {
-    Scratch& s = scratch_[static_cast<std::size_t>(thread)];
+    Scratch& s = scratch(thread, count);
     const auto n = static_cast<std::ptrdiff_t>(count);
     const int nq = kernels_.nq(), nv = kernels_.nv();
-    if (s.check.size() < count) {
-      s.check.resize(count);
-      s.redo.resize(count);
-    }
     simd::batch_aba(kernels_, s.ws, simd::SoaConstView<S>{q, nq, n, stride},
                     simd::SoaConstView<S>{v, nv, n, stride},
                     simd::SoaConstView<S>{tau, nv, n, stride}, simd::SoaView<S>{qdd, nv, n, stride},
                     simd::SoaView<S>{s.check.data(), 1, n, n}, isa_);
-    // A lane is redone when the kernel flagged it or any β̇ is non-finite: one
-    // vectorisable pass over the rows (|x| ≤ max is false for NaN and ±∞).
-    const S huge = std::numeric_limits<S>::max();
-    for (std::size_t k = 0; k < count; ++k) s.redo[k] = s.check[k] > S(0) ? S(0) : S(1);
-    for (int j = 0; j < nv; ++j) {
-      const S* row = qdd + j * stride;
-      for (std::size_t k = 0; k < count; ++k)
-        s.redo[k] = std::abs(row[k]) <= huge ? s.redo[k] : S(1);
-    }
-    for (std::size_t k = 0; k < count; ++k) {
-      if (s.redo[k] != S(0)) {
-        StateStatus st = reference(s).forward(FdMethod::kAba, q, v, tau, qdd, k, stride);
-        if (status) status[k] = std::move(st);
-      } else if (status && (!status[k].ok() || status[k].link != -1 || !status[k].detail.empty())) {
-        status[k] = StateStatus{};  // (an ok status is left as it is: no string work per lane)
-      }
-    }
+    redo_flagged(s, q, v, tau, qdd, count, stride, status);
+  }
+
+  // The same β̇ (the frames variant of the AB kernel computes it with the same
+  // instructions) and the same redoing, with the frames of its pass.
+  bool forward_with_frames(const S* q, const S* v, const S* tau, S* qdd, std::size_t count,
+                           std::ptrdiff_t stride, int thread, StateStatus* status,
+                           const FramesRequest<S>& request) override {
+    Scratch& s = scratch(thread, count);
+    const auto n = static_cast<std::ptrdiff_t>(count);
+    const int nq = kernels_.nq(), nv = kernels_.nv(), F = request.frames.size();
+    simd::batch_aba_frames(
+        kernels_, request.frames, request.ws, simd::SoaConstView<S>{q, nq, n, stride},
+        simd::SoaConstView<S>{v, nv, n, stride}, simd::SoaConstView<S>{tau, nv, n, stride},
+        simd::SoaView<S>{qdd, nv, n, stride}, simd::SoaView<S>{s.check.data(), 1, n, n},
+        simd::SoaView<S>{request.poses, 7 * F, n, stride},
+        request.velocities ? simd::SoaView<S>{request.velocities, 6 * F, n, stride}
+                           : simd::SoaView<S>{},
+        isa_);
+    redo_flagged(s, q, v, tau, qdd, count, stride, status);
+    return true;
   }
 
   // g(q) = rnea(q, 0, 0) by the gravity kernel (simd/kernels/gravity_kernel.hpp).
@@ -76,6 +77,38 @@ class SimdDynamics final : public BlockDynamics<S> {
     std::vector<S> check, redo;                    // redo: 1 for a lane the reference redoes
     std::optional<CheckedReference<S>> reference;  // made for the first flagged state
   };
+
+  Scratch& scratch(int thread, std::size_t count) {
+    Scratch& s = scratch_[static_cast<std::size_t>(thread)];
+    if (s.check.size() < count) {
+      s.check.resize(count);
+      s.redo.resize(count);
+    }
+    return s;
+  }
+
+  // After the kernel: β̇ of the lanes it flagged, or that came out non-finite,
+  // from the checked reference; status (when given) of every lane.
+  void redo_flagged(Scratch& s, const S* q, const S* v, const S* tau, S* qdd, std::size_t count,
+                    std::ptrdiff_t stride, StateStatus* status) {
+    // A lane is redone when the kernel flagged it or any β̇ is non-finite: one
+    // vectorisable pass over the rows (|x| ≤ max is false for NaN and ±∞).
+    const S huge = std::numeric_limits<S>::max();
+    for (std::size_t k = 0; k < count; ++k) s.redo[k] = s.check[k] > S(0) ? S(0) : S(1);
+    for (int j = 0; j < kernels_.nv(); ++j) {
+      const S* row = qdd + j * stride;
+      for (std::size_t k = 0; k < count; ++k)
+        s.redo[k] = std::abs(row[k]) <= huge ? s.redo[k] : S(1);
+    }
+    for (std::size_t k = 0; k < count; ++k) {
+      if (s.redo[k] != S(0)) {
+        StateStatus st = reference(s).forward(FdMethod::kAba, q, v, tau, qdd, k, stride);
+        if (status) status[k] = std::move(st);
+      } else if (status && (!status[k].ok() || status[k].link != -1 || !status[k].detail.empty())) {
+        status[k] = StateStatus{};  // (an ok status is left as it is: no string work per lane)
+      }
+    }
+  }
 
   CheckedReference<S>& reference(Scratch& s) {
     if (!s.reference) s.reference.emplace(*model_.chain_in<S>());

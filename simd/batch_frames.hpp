@@ -46,7 +46,8 @@ class BatchFrames {
 
   int size() const { return static_cast<int>(frames_.size()); }
   const std::vector<int>& indices() const { return indices_; }
-  // The staged rows a BatchWorkspace needs for batch_frames: nq + nv + 13 F.
+  // The staged rows a BatchWorkspace needs for batch_frames and
+  // batch_aba_frames: nq + 3 nv + 1 + 13 F.
   int staged_rows() const { return staged_rows_; }
   // The kernel's table for `model` (points into this object and into model).
   FramesKernelModel<S> table(const BatchModel<S>& model) const;
@@ -68,5 +69,19 @@ template <typename S>
 void batch_frames(const BatchModel<S>& model, const BatchFrames<S>& frames, BatchWorkspace<S>& ws,
                   SoaIn<S> q, SoaIn<S> v, SoaOut<S> poses, SoaOut<S> velocities,
                   Isa isa = active_isa());
+
+// β̇ = 𝔐⁻¹ (T − 𝔆) and the accuracy check exactly as batch_aba (the same
+// bits), and the frames as batch_frames computes them (to rounding: the
+// velocities by the AB kernel's form of Eq. 17a), at the same states, read off
+// the AB kernel's first base-to-tip pass instead of a pass of their own
+// (kernels/aba_frames_kernel.hpp): the frames cost their pose composition and
+// quaternions only. qdd: nv rows; check: 1 row, never flagged lanes thrown
+// for (the caller redoes them, as with batch_aba's check); the rest as
+// batch_frames. `ws` made with frames.staged_rows().
+template <typename S>
+void batch_aba_frames(const BatchModel<S>& model, const BatchFrames<S>& frames,
+                      BatchWorkspace<S>& ws, SoaIn<S> q, SoaIn<S> v, SoaIn<S> tau, SoaOut<S> qdd,
+                      SoaOut<S> check, SoaOut<S> poses, SoaOut<S> velocities,
+                      Isa isa = active_isa());
 
 }  // namespace soadyn::simd

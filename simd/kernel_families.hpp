@@ -12,6 +12,7 @@ enum class KernelFamily {
   kGravity,    // kernel gravity: g(θ) = rnea(θ, 0, 0) at rest (kernels/gravity_kernel.hpp)
   kCrba,       // kernel crba: the mass matrix by composite rigid bodies (kernels/crba_kernel.hpp)
   kFrames,     // kernel frames: world poses and velocities of frames (kernels/frames_kernel.hpp)
+  kAbaFrames,  // kernel aba_frames: β̇ by AB and frames (kernels/aba_frames_kernel.hpp)
   kRneaDeriv,  // kernel rnea_deriv: T, ∂T/∂θ, ∂T/∂β, 𝔐 (kernels/rnea_deriv_kernel.hpp)
   kFdDeriv,    // kernel fd_deriv: ∂β̇/∂x, 𝔐⁻¹ by Cholesky (kernels/fd_deriv_kernel.hpp)
 };

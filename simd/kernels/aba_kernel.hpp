@@ -135,10 +135,23 @@ template <typename T>
   return T(1) / (mean + sigma * T(std::sqrt(static_cast<ScalarOf<T>>(nv - 1))));
 }
 
+// What aba_block does with each link's transform and velocity V(k) as its
+// first base-to-tip pass computes them: nothing (the frames variant,
+// kernels/aba_frames_kernel.hpp, passes a FramesPass instead).
+struct NoFrames {
+  template <typename T>
+  SOADYN_SIMD_INLINE void at_link(int, const LinkConstants<ScalarOf<T>>&, T*, const Vec6T<T>&) {}
+  template <typename T>
+  SOADYN_SIMD_INLINE void poses(T*) {}
+};
+
 // One block of W states. Returns the storage index of the most outboard link
-// flagged in some lane, or −1.
-template <typename T>
-int aba_block(const KernelModel<ScalarOf<T>>& model, T* records, const BlockArgs<ScalarOf<T>>& io) {
+// flagged in some lane, or −1. `frames.at_link(i, L, records, V)` is called
+// after link i's velocity step, `frames.poses(records)` after the pass (the
+// records then hold every φ(k+1, k)).
+template <typename T, typename Frames = NoFrames>
+int aba_block(const KernelModel<ScalarOf<T>>& model, T* records, const BlockArgs<ScalarOf<T>>& io,
+              Frames&& frames = {}) {
   const int n = model.n_links;
   int flagged_link = -1;
 
@@ -155,8 +168,10 @@ int aba_block(const KernelModel<ScalarOf<T>>& model, T* records, const BlockArgs
       GeneralRecord<T>& rec = general_record(records, L);
       general_velocity_step(L, rec, io, V_parent, V, rec.a, rec.b);
     }
+    frames.at_link(i, L, records, V);
     V_parent = V;
   }
+  frames.poses(records);
 
   // tip-to-base (paper: k = 1 … n), Eq. 45 and 46a with the bias terms of Eq. 61
   Sym6T<T> P;  // P⁺(k−1) of the outboard link, then P(k), then P⁺(k), in place

@@ -101,48 +101,101 @@ SOADYN_SIMD_INLINE void pose_to_child(const Frame& X, WorldPose<T>& pose) {
   }
 }
 
-// The outputs of the frames on link `link` (−1: the base), from the link's
-// world pose and velocity V (in its frame).
+// The pose of frame F from the world pose of its link.
 template <typename T>
-SOADYN_SIMD_INLINE void store_frames(const FramesKernelModel<ScalarOf<T>>& model, int link,
-                                     const WorldPose<T>& pose, const Vec6T<T>& V,
-                                     const BlockArgs<ScalarOf<T>>& io) {
-  for (int f = 0; f < model.n_frames; ++f) {
-    const FrameConstants<ScalarOf<T>>& F = model.frames[f];
-    if (F.link != link) continue;
-    const FullFrame<T> X{broadcast<T>(F.R), broadcast<T>(F.p)};  // the frame in its link
-    const Vec3T<T> p = pose.p + rotate(pose.R, X.p);
-    T quat[4];
-    rotation_to_quaternion(pose.R * X.R, quat);
-    for (int k = 0; k < 3; ++k) store_row<T>(io.out[0], 7 * f + k, p[k]);
-    for (int k = 0; k < 4; ++k) store_row<T>(io.out[0], 7 * f + 3 + k, quat[k]);
-    if (io.out[1].data == nullptr) continue;
-    // the same motion at the frame's origin, in its axes: φ*(frame) V
-    const Vec6T<T> Vf = motion_to_child(X, V);
-    for (int k = 0; k < 3; ++k) store_row<T>(io.out[1], 6 * f + k, Vf.ang[k]);
-    for (int k = 0; k < 3; ++k) store_row<T>(io.out[1], 6 * f + 3 + k, Vf.lin[k]);
-  }
+SOADYN_SIMD_INLINE void store_pose(const FrameConstants<ScalarOf<T>>& F, const WorldPose<T>& pose,
+                                   const KernelArg<ScalarOf<T>>& out) {
+  const FullFrame<T> X{broadcast<T>(F.R), broadcast<T>(F.p)};  // the frame in its link
+  const Vec3T<T> p = pose.p + rotate(pose.R, X.p);
+  T quat[4];
+  rotation_to_quaternion(pose.R * X.R, quat);
+  for (int k = 0; k < 3; ++k) store_row<T>(out, 7 * F.row + k, p[k]);
+  for (int k = 0; k < 4; ++k) store_row<T>(out, 7 * F.row + 3 + k, quat[k]);
 }
 
-// One block of W states; always returns −1 (nothing to flag).
+// The velocity of frame F from its link's velocity V (in the link's frame).
+template <typename T>
+SOADYN_SIMD_INLINE void store_velocity(const FrameConstants<ScalarOf<T>>& F, const Vec6T<T>& V,
+                                       const KernelArg<ScalarOf<T>>& out) {
+  // the same motion at the frame's origin, in its axes: φ*(frame) V
+  const Vec6T<T> Vf = motion_to_child(FullFrame<T>{broadcast<T>(F.R), broadcast<T>(F.p)}, V);
+  for (int k = 0; k < 3; ++k) store_row<T>(out, 6 * F.row + k, Vf.ang[k]);
+  for (int k = 0; k < 3; ++k) store_row<T>(out, 6 * F.row + 3 + k, Vf.lin[k]);
+}
+
+// The frames of one block from a base-to-tip pass that computes each link's
+// transform φ(k+1, k) (into its record) and velocity V(k): at_link stores the
+// velocities of the frames on the link as the pass goes (out of line, so
+// that the pass it rides on keeps its registers); after the pass, poses()
+// carries the world pose from the base along the records' transforms up to
+// the most outboard link a frame sits on, storing the frames' poses (a loop
+// of its own: carried along the pass, the 12 components of the pose would
+// crowd its registers). Used by the frames kernel below and by the AB
+// kernel's frames variant (aba_kernel.hpp's `Frames`): the poses are the same
+// instructions in both. The frames are sorted by link (BatchFrames).
+template <typename T>
+struct FramesPass {
+  FramesPass(const FramesKernelModel<ScalarOf<T>>& table, const KernelArg<ScalarOf<T>>& poses_out,
+             const KernelArg<ScalarOf<T>>& velocities_out)
+      : model(table), poses_rows(poses_out), velocities_rows(velocities_out) {
+    if (velocities_rows.data == nullptr) next_velocity = model.n_frames;  // none to store
+    at_link(-1, zero_motion<T>());                                        // V(n+1) = 0
+  }
+
+  SOADYN_SIMD_INLINE void at_link(int link, const LinkConstants<ScalarOf<T>>&, T*,
+                                  const Vec6T<T>& V) {
+    at_link(link, V);
+  }
+  SOADYN_SIMD_INLINE void at_link(int link, const Vec6T<T>& V) {
+    if (next_velocity < model.n_frames && model.frames[next_velocity].link == link)
+      store_velocities(link, V);
+  }
+
+  [[gnu::noinline]] void store_velocities(int link, const Vec6T<T>& V) {
+    for (; next_velocity < model.n_frames && model.frames[next_velocity].link == link;
+         ++next_velocity)
+      store_velocity(model.frames[next_velocity], V, velocities_rows);
+  }
+
+  // base-to-tip (paper: k = n … 1): x_world = R x + p of each link frame
+  void poses(T* records) {
+    WorldPose<T> pose{broadcast<T>(model.base_R), {{T(0), T(0), T(0)}}};
+    int f = 0;
+    for (; f < model.n_frames && model.frames[f].link < 0; ++f)
+      store_pose(model.frames[f], pose, poses_rows);
+    for (int i = 0; i <= model.last_link; ++i) {
+      const LinkConstants<ScalarOf<T>>& L = model.links[i];
+      if (L.fast)
+        pose_to_child(fast_frame(L, fast_record(records, L)), pose);
+      else
+        pose_to_child(full_frame(general_record(records, L)), pose);
+      for (; f < model.n_frames && model.frames[f].link == i; ++f)
+        store_pose(model.frames[f], pose, poses_rows);
+    }
+  }
+
+  const FramesKernelModel<ScalarOf<T>>& model;
+  KernelArg<ScalarOf<T>> poses_rows, velocities_rows;
+  int next_velocity = 0;  // the first frame whose velocity is still to store
+};
+
+// One block of W states; always returns −1 (nothing to flag). The velocity
+// recursion is skipped when the velocity rows are not wanted.
 template <typename T>
 int frames_block(const FramesKernelModel<ScalarOf<T>>& model, T* records,
                  const BlockArgs<ScalarOf<T>>& io) {
   const bool velocities = io.out[1].data != nullptr;
-  WorldPose<T> pose{broadcast<T>(model.base_R), {{T(0), T(0), T(0)}}};
+  FramesPass<T> pass(model, io.out[0], io.out[1]);
   Vec6T<T> V = zero_motion<T>();  // V(n+1) = 0
-  store_frames(model, -1, pose, V, io);
   // base-to-tip (paper: k = n … 1)
   for (int i = 0; i <= model.last_link; ++i) {
     const LinkConstants<ScalarOf<T>>& L = model.links[i];
     if (L.fast) {
       FastRecord<T>& rec = fast_record(records, L);
       fast_frame_step(L, rec, load_row<T>(io.in[0], L.iq));
-      const FastFrame<T> X = fast_frame(L, rec);
-      pose_to_child(X, pose);
       if (velocities) {
         // V(k) = φ*(k+1, k) V(k+1) + H*(k) β(k), H* = e_z or [0; e_z]
-        V = motion_to_child(X, V);
+        V = motion_to_child(fast_frame(L, rec), V);
         const T qd = load_row<T>(io.in[1], L.iv);
         if (L.joint == JointType::kRevolute)
           V.ang[2] = V.ang[2] + qd;
@@ -152,18 +205,17 @@ int frames_block(const FramesKernelModel<ScalarOf<T>>& model, T* records,
     } else {
       GeneralRecord<T>& rec = general_record(records, L);
       general_frame_step<T>(L, rec, io, nullptr);
-      const FullFrame<T> X = full_frame(rec);
-      pose_to_child(X, pose);
       if (velocities) {
-        V = motion_to_child(X, V);
+        V = motion_to_child(full_frame(rec), V);
         for (int r = 0; r < L.nv; ++r) {
           const T beta = load_row<T>(io.in[1], L.iv + r);
           V = V + Vec6T<T>{beta * rec.H[r].ang, beta * rec.H[r].lin};
         }
       }
     }
-    store_frames(model, i, pose, V, io);
+    pass.at_link(i, L, records, V);
   }
+  pass.poses(records);
   return -1;
 }
 
