@@ -4,7 +4,9 @@
 // the emulated W = 4 lanes, in float and double, on the bundled arms and on
 // random chains of every joint type with frames attached at random offsets
 // (and one on the base); and the velocities against a central finite
-// difference of the kernel's own poses along q ⊕ h β.
+// difference of the kernel's own poses along q ⊕ h β. The AB kernel's frames
+// variant (batch_aba_frames) against batch_aba (β̇ and check bit for bit),
+// the frames kernel (poses bit for bit) and core (the tolerances below).
 //
 // Tolerances (worst absolute error over the states; positions in m on chains
 // whose links are ≤ 1 m apart, so |p| ≤ n; quaternions and rotations are
@@ -23,6 +25,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstring>
 
 #include "core/error.hpp"
 #include "core/joint.hpp"
@@ -31,6 +34,7 @@
 
 #define SOADYN_SIMD_NS emulated_frames_test
 #include "simd/emulated.hpp"
+#include "simd/kernels/aba_frames_kernel.hpp"
 #include "simd/kernels/frames_kernel.hpp"
 #include "tests/simd/simd_test_util.hpp"
 
@@ -188,6 +192,139 @@ TEST(SimdFrames, FloatMatchesCoreFramePoseAndVelocity) {
   check_against_core<float>(1e-6);
 }
 
+// How many entries of a and b differ in their bits (NaN = NaN when the bits agree).
+template <typename S>
+int differing(const SoaBatch<S>& a, const SoaBatch<S>& b) {
+  int n = 0;
+  for (int r = 0; r < a.view().rows; ++r)
+    for (std::ptrdiff_t k = 0; k < a.view().batch; ++k) {
+      const S x = a.view()(r, k), y = b.view()(r, k);
+      n += std::memcmp(&x, &y, sizeof(S)) != 0;
+    }
+  return n;
+}
+
+template <typename S>
+double worst_velocity_gap(const SoaBatch<S>& a, const SoaBatch<S>& b) {
+  double worst = 0;
+  for (std::ptrdiff_t k = 0; k < a.view().batch; ++k)
+    for (int r = 0; r < a.view().rows; r += 6) {
+      const VecX<double> x = rows_of(a, r, 6, static_cast<int>(k));
+      const VecX<double> y = rows_of(b, r, 6, static_cast<int>(k));
+      worst = std::max(worst, (x - y).cwiseAbs().maxCoeff() / (1 + y.norm()));
+    }
+  return worst;
+}
+
+// The AB kernel with the frames of its pass, on `isa` or (Isa::kScalar with
+// emulated = true) the emulated W = 4 lanes through the staged partial block;
+// and the same without frames, and the frames kernel, on the same states.
+template <typename S>
+struct AbaFramesRun {
+  AbaFramesRun(const Chain<double>& model, const RowStates& s, int F)
+      : with(model, s, F),
+        frames_only(model, s, F),
+        tau(to_soa<S>(s.u, model.nv())),
+        qdd(model.nv(), s.size()),
+        qdd_plain(model.nv(), s.size()),
+        check(1, s.size()),
+        check_plain(1, s.size()) {}
+  Batch<S> with, frames_only;
+  SoaBatch<S> tau, qdd, qdd_plain, check, check_plain;
+};
+
+template <typename S>
+void run_emulated(const BatchModel<S>& kernels, const BatchFrames<S>& table, BatchWorkspace<S>& ws,
+                  AbaFramesRun<S>& x, int nq, int nv, int F) {
+  using Lanes = Emulated<S, 4>;
+  const FramesKernelModel<S> t = table.table(kernels);
+  auto call = [&](Batch<S>& b, std::initializer_list<KernelArg<S>> out, bool with_tau) {
+    KernelCall<S> c{};
+    c.in[0] = {b.q.data(), b.q.view().stride, nq};
+    c.in[1] = {b.v.data(), b.v.view().stride, nv};
+    c.in[2] = {x.tau.data(), x.tau.view().stride, nv};
+    c.n_in = with_tau ? 3 : 2;
+    for (const KernelArg<S>& o : out) c.out[c.n_out++] = o;
+    c.count = static_cast<std::size_t>(b.q.view().batch);
+    c.scratch = ws.scratch();
+    c.scratch_bytes = ws.bytes();
+    return c;
+  };
+  const std::ptrdiff_t st = x.qdd.view().stride;
+  emulated_frames_test::aba_frames_lanes<Lanes>(
+      t, call(x.with,
+              {{x.qdd.data(), st, nv},
+               {x.check.data(), x.check.view().stride, 1},
+               {x.with.poses.data(), x.with.poses.view().stride, 7 * F},
+               {x.with.velocities.data(), x.with.velocities.view().stride, 6 * F}},
+              true));
+  emulated_frames_test::aba_lanes<Lanes>(
+      t,
+      call(x.with, {{x.qdd_plain.data(), st, nv}, {x.check_plain.data(), x.check.view().stride, 1}},
+           true));
+  emulated_frames_test::frames_lanes<Lanes>(
+      t, call(x.frames_only,
+              {{x.frames_only.poses.data(), x.frames_only.poses.view().stride, 7 * F},
+               {x.frames_only.velocities.data(), x.frames_only.velocities.view().stride, 6 * F}},
+              false));
+}
+
+template <typename S>
+void check_aba_frames(double tol_per_link) {
+  for (const NamedModel& m : test_models()) {
+    if (m.n_links > 32) continue;
+    SCOPED_TRACE(m.label);
+    const Chain<double> model =
+        with_offset_frames(m.model, kSeed + 7 + static_cast<std::uint64_t>(m.n_links));
+    const std::vector<int> frames = all_frames(model);
+    const int F = static_cast<int>(frames.size());
+    const RowStates s = random_states(model, kStates, kSeed + 2);
+    const BatchModel<S> kernels(model);
+    const BatchFrames<S> table(model, kernels, frames);
+    BatchWorkspace<S> ws(kernels, table.staged_rows());
+    const double tol = tol_per_link * (1 + m.n_links);
+    std::vector<Isa> isas = supported_isas();
+    isas.push_back(Isa::kScalar);  // once more: the emulated lanes
+    for (std::size_t i = 0; i < isas.size(); ++i) {
+      const bool emulated = i + 1 == isas.size();
+      SCOPED_TRACE(emulated ? "emulated" : isa_name(isas[i]));
+      AbaFramesRun<S> x(model, s, F);
+      if (emulated) {
+        run_emulated(kernels, table, ws, x, model.nq(), model.nv(), F);
+      } else {
+        batch_aba_frames(kernels, table, ws, x.with.q, x.with.v, x.tau, x.qdd, x.check,
+                         x.with.poses, x.with.velocities, isas[i]);
+        batch_aba(kernels, ws, x.with.q, x.with.v, x.tau, x.qdd_plain, x.check_plain, isas[i]);
+        batch_frames(kernels, table, ws, x.frames_only.q, x.frames_only.v, x.frames_only.poses,
+                     x.frames_only.velocities, isas[i]);
+      }
+      // the frames change nothing in the dynamics
+      EXPECT_EQ(differing(x.qdd, x.qdd_plain), 0);
+      EXPECT_EQ(differing(x.check, x.check_plain), 0);
+      // the same pose loop over the same link transforms
+      EXPECT_EQ(differing(x.with.poses, x.frames_only.poses), 0);
+      // the velocities by the AB kernel's form of Eq. 17a: rounding apart
+      EXPECT_LE(worst_velocity_gap(x.with.velocities, x.frames_only.velocities), tol);
+      expect_matches_core(model, frames, s, x.with, tol);
+      if (emulated) continue;
+      // poses only: the same poses
+      SoaBatch<S> poses(7 * F, s.size());
+      batch_aba_frames(kernels, table, ws, x.with.q, x.with.v, x.tau, x.qdd, x.check, poses,
+                       SoaView<S>{}, isas[i]);
+      EXPECT_EQ(differing(poses, x.frames_only.poses), 0);
+      EXPECT_EQ(differing(x.qdd, x.qdd_plain), 0);
+    }
+  }
+}
+
+TEST(SimdFrames, AbaFramesKeepsTheDynamicsAndMatchesTheFramesKernelDouble) {
+  check_aba_frames<double>(1e-13);
+}
+
+TEST(SimdFrames, AbaFramesKeepsTheDynamicsAndMatchesTheFramesKernelFloat) {
+  check_aba_frames<float>(1e-6);
+}
+
 Mat3<double> rotation_of(const VecX<double>& pose) {
   return Eigen::Quaterniond(pose[3], pose[4], pose[5], pose[6]).toRotationMatrix();
 }
@@ -256,6 +393,21 @@ TEST(SimdFrames, RefusesBadIndicesAndShapes) {
   EXPECT_THROW(batch_frames(kernels, table, ws, q6, v, poses, SoaView<double>{}), InputError);
   EXPECT_THROW(batch_frames(kernels, table, small, q, v, poses, SoaView<double>{}), InputError);
   EXPECT_NO_THROW(batch_frames(kernels, table, ws, q, v, poses, SoaView<double>{}));
+  SoaBatch<double> tau(model.nv(), 5), qdd(model.nv(), 5), check(1, 5);
+  EXPECT_THROW(
+      batch_aba_frames(kernels, table, ws, q, v, tau, qdd, check, wrong, SoaView<double>{}),
+      InputError);
+  EXPECT_THROW(batch_aba_frames(kernels, table, ws, q, v, tau, qdd, SoaView<double>{}, poses,
+                                SoaView<double>{}),
+               InputError);
+  EXPECT_THROW(batch_aba_frames(kernels, table, ws, q, v, q6, qdd, check, poses, SoaView<double>{}),
+               InputError);
+  BatchWorkspace<double> aba_only(kernels);  // the default staged rows: no room for the frames
+  EXPECT_THROW(
+      batch_aba_frames(kernels, table, aba_only, q, v, tau, qdd, check, poses, SoaView<double>{}),
+      InputError);
+  EXPECT_NO_THROW(
+      batch_aba_frames(kernels, table, ws, q, v, tau, qdd, check, poses, SoaView<double>{}));
 }
 
 }  // namespace
