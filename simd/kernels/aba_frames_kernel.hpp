@@ -22,8 +22,9 @@ namespace soadyn::simd::SOADYN_SIMD_NS {
 template <typename T>
 int aba_frames_lanes(const KernelModel<ScalarOf<T>>& model, const KernelCall<ScalarOf<T>>& call) {
   const auto& table = static_cast<const FramesKernelModel<ScalarOf<T>>&>(model);
+  FramesPass<T> pass(table);
   return run_blocks<T>(model, call, [&](T* records, const BlockArgs<ScalarOf<T>>& io) {
-    return aba_block<T>(model, records, io, FramesPass<T>(table, io.out[2], io.out[3]));
+    return aba_block<T>(model, records, io, pass.start(io.out[2], io.out[3]));
   });
 }
 

@@ -135,11 +135,17 @@ SOADYN_SIMD_INLINE void store_velocity(const FrameConstants<ScalarOf<T>>& F, con
 // instructions in both. The frames are sorted by link (BatchFrames).
 template <typename T>
 struct FramesPass {
-  FramesPass(const FramesKernelModel<ScalarOf<T>>& table, const KernelArg<ScalarOf<T>>& poses_out,
-             const KernelArg<ScalarOf<T>>& velocities_out)
-      : model(table), poses_rows(poses_out), velocities_rows(velocities_out) {
-    if (velocities_rows.data == nullptr) next_velocity = model.n_frames;  // none to store
-    at_link(-1, zero_motion<T>());                                        // V(n+1) = 0
+  explicit FramesPass(const FramesKernelModel<ScalarOf<T>>& table) : model(table) {}
+
+  // Before each block's pass: its output rows (velocities: data null for none).
+  SOADYN_SIMD_INLINE FramesPass& start(const KernelArg<ScalarOf<T>>& poses_out,
+                                       const KernelArg<ScalarOf<T>>& velocities_out) {
+    poses_rows = poses_out;
+    velocities_rows = velocities_out;
+    next_velocity = velocities_rows.data == nullptr ? model.n_frames : 0;  // none to store
+    velocity_link = next_velocity < model.n_frames ? model.frames[next_velocity].link : kNone;
+    at_link(-1, zero_motion<T>());  // V(n+1) = 0
+    return *this;
   }
 
   SOADYN_SIMD_INLINE void at_link(int link, const LinkConstants<ScalarOf<T>>&, T*,
@@ -147,36 +153,42 @@ struct FramesPass {
     at_link(link, V);
   }
   SOADYN_SIMD_INLINE void at_link(int link, const Vec6T<T>& V) {
-    if (next_velocity < model.n_frames && model.frames[next_velocity].link == link)
-      store_velocities(link, V);
+    if (link == velocity_link) store_velocities(link, V);
   }
 
   [[gnu::noinline]] void store_velocities(int link, const Vec6T<T>& V) {
     for (; next_velocity < model.n_frames && model.frames[next_velocity].link == link;
          ++next_velocity)
       store_velocity(model.frames[next_velocity], V, velocities_rows);
+    velocity_link = next_velocity < model.n_frames ? model.frames[next_velocity].link : kNone;
   }
 
   // base-to-tip (paper: k = n … 1): x_world = R x + p of each link frame
   void poses(T* records) {
+    const FrameConstants<ScalarOf<T>>* frame = model.frames;
+    const FrameConstants<ScalarOf<T>>* const end = frame + model.n_frames;
+    const LinkConstants<ScalarOf<T>>* const links = model.links;
+    const int last = model.last_link;
     WorldPose<T> pose{broadcast<T>(model.base_R), {{T(0), T(0), T(0)}}};
-    int f = 0;
-    for (; f < model.n_frames && model.frames[f].link < 0; ++f)
-      store_pose(model.frames[f], pose, poses_rows);
-    for (int i = 0; i <= model.last_link; ++i) {
-      const LinkConstants<ScalarOf<T>>& L = model.links[i];
+    for (; frame != end && frame->link < 0; ++frame) store_pose(*frame, pose, poses_rows);
+    int next = frame != end ? frame->link : last + 1;  // the next link with a frame
+    for (int i = 0; i <= last; ++i) {
+      const LinkConstants<ScalarOf<T>>& L = links[i];
       if (L.fast)
         pose_to_child(fast_frame(L, fast_record(records, L)), pose);
       else
         pose_to_child(full_frame(general_record(records, L)), pose);
-      for (; f < model.n_frames && model.frames[f].link == i; ++f)
-        store_pose(model.frames[f], pose, poses_rows);
+      if (i != next) continue;
+      for (; frame != end && frame->link == i; ++frame) store_pose(*frame, pose, poses_rows);
+      next = frame != end ? frame->link : last + 1;
     }
   }
 
   const FramesKernelModel<ScalarOf<T>>& model;
-  KernelArg<ScalarOf<T>> poses_rows, velocities_rows;
-  int next_velocity = 0;  // the first frame whose velocity is still to store
+  KernelArg<ScalarOf<T>> poses_rows{}, velocities_rows{};
+  static constexpr int kNone = -2;  // no link
+  int next_velocity = 0;            // the first frame whose velocity is still to store
+  int velocity_link = kNone;        // its link, or kNone
 };
 
 // One block of W states; always returns −1 (nothing to flag). The velocity
@@ -185,7 +197,8 @@ template <typename T>
 int frames_block(const FramesKernelModel<ScalarOf<T>>& model, T* records,
                  const BlockArgs<ScalarOf<T>>& io) {
   const bool velocities = io.out[1].data != nullptr;
-  FramesPass<T> pass(model, io.out[0], io.out[1]);
+  FramesPass<T> pass(model);
+  pass.start(io.out[0], io.out[1]);
   Vec6T<T> V = zero_motion<T>();  // V(n+1) = 0
   // base-to-tip (paper: k = n … 1)
   for (int i = 0; i <= model.last_link; ++i) {
