@@ -73,8 +73,9 @@ struct RolloutOptions {
   int record_every = 1;
   JointLimitMode joint_limits = JointLimitMode::kIgnore;
   // Frames (indices into model.frames()) whose world poses and spatial
-  // velocities are recorded (with the SIMD kernels: by the batched frames
-  // kernel, simd/batch_frames.hpp, on each recorded block; else by core
+  // velocities are recorded (with the SIMD kernels: read off the next step's
+  // AB kernel pass at the recorded state, the last record by the batched
+  // frames kernel, parallel/rollout_frames.hpp; else by core
   // forward_kinematics, frame_pose and velocities_and_coriolis per state).
   std::vector<int> record_frames;
   double divergence_limit = 1e6;

@@ -3,18 +3,24 @@
 // quaternion (w, x, y, z) with w ≥ 0) and the spatial velocity [ω; v] in the
 // frame's own axes of each requested frame (layouts: simd/batch_frames.hpp).
 //
-// With the SIMD kernels it is one call of the batched frames kernel per block
-// (simd/batch_frames.hpp: the link transforms and the velocity recursion of
-// Eq. 17a, as the dynamics kernels run them), not a scalar pass per state.
-// The frames are a kernel family of their own rather than an output of the
-// step's ABA kernel: a record is taken after the integrator has moved q and
-// v, so the step's kernel never sees the recorded state (that would be the
-// next step's kernel, and the last record would need a pass anyway), and
-// under RK4 it runs on stage states. The separate pass costs about 30 % of
-// one ABA kernel call per Panda state, +22 % instructions on a rollout that
-// records one frame every step (simd/README.md, "Frames of named links").
-// Without the kernels (use_simd = false): core forward_kinematics,
-// frame_pose and velocities_and_coriolis state by state, the reference.
+// With the SIMD kernels a record's frames are read off the dynamics that
+// the next step runs anyway: under every integrator a step first evaluates
+// β̇ at its starting state — the state the previous step recorded — and the
+// AB kernel's frames variant (simd::batch_aba_frames; request() is what
+// BlockStepper::step hands to BlockDynamics::forward_with_frames) takes the
+// poses from the link transforms of its base-to-tip pass (cos θ, sin θ in
+// its records) and the velocities from its V(k) of Eq. 17a; β̇ comes out bit
+// for bit as without frames. A frozen (failed) trajectory is evaluated at
+// its frozen state, which is what it records. Only a record that no later
+// step evaluates — the last one, or the pending ones of a rollout that stops
+// (an exception, cancellation: from the recorded q, v) — takes compute(),
+// one call of the batched frames kernel (simd/batch_frames.hpp) per block.
+// On the Panda with one frame recorded every step this costs +15 %
+// instructions over the same rollout without frames, against +26 % for a
+// frames kernel call per record (simd/README.md, "Frames of named links").
+// Without the kernels (use_simd = false): compute() on every record, core
+// forward_kinematics, frame_pose and velocities_and_coriolis state by
+// state, the reference.
 //
 // Scratch per thread, allocated when constructed.
 #pragma once

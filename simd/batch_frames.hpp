@@ -22,9 +22,10 @@
 // to rounding (the kernels use other frames and fused multiply-adds).
 //
 // Cost: per fast revolute link ≈ 60 lane operations and one sin/cos, per frame
-// ≈ 110 (the quaternion: one square root, one division); measured 494
-// instructions per Panda state and frame on AVX2 in double (simd/README.md,
-// "Frames of named links"). No allocation.
+// ≈ 110 (the quaternion: one square root, one division); measured 543
+// instructions per Panda state and frame on AVX2 in double, 249 on top of the
+// AB kernel for batch_aba_frames (simd/README.md, "Frames of named links").
+// No allocation.
 // Inputs are not checked for finiteness (a NaN lane gives NaN in that lane);
 // sizes are (InputError).
 #pragma once

@@ -1,9 +1,11 @@
 // The frames kernel on W lanes at once: the world pose (position and unit
-// quaternion) and the spatial velocity of each requested frame, from one
+// quaternion) and the spatial velocity of each requested frame, from a
 // base-to-tip pass of the link transforms φ(k+1, k) and velocities
 // V(k) = φ*(k+1, k) V(k+1) + H*(k) β(k) (Eq. 17a) that the dynamics kernels
 // run, with the same link steps (kernels/link_kernel.hpp), up to the most
-// outboard link a frame sits on. Storage index i = paper k = n − i.
+// outboard link a frame sits on; the poses by a FramesPass (below), which the
+// AB kernel's frames variant (kernels/aba_frames_kernel.hpp) shares.
+// Storage index i = paper k = n − i.
 //
 // Arguments: in q (nq rows), v (nv); out poses (7 rows per frame: x, y, z,
 // then the quaternion w, x, y, z with w ≥ 0), velocities (6 rows per frame:
