@@ -1,6 +1,9 @@
 #include "core/crba.hpp"
 
+#include <type_traits>
+
 #include "core/error.hpp"
+#include "core/inertia_parameters.hpp"
 #include "core/kinematics.hpp"
 
 namespace soadyn {
@@ -15,6 +18,53 @@ void composite_inertias(const Chain<S>& model, Workspace<S>& ws) {
   }
 }
 
+namespace {
+
+// A column X(k) of Eq. 28, a spatial force [N; F], as six scalars.
+template <typename S>
+struct Column {
+  S N[3], F[3];
+};
+
+template <typename S>
+Column<S> column_of(const Vec6<S>& x) {
+  return {{x[0], x[1], x[2]}, {x[3], x[4], x[5]}};
+}
+
+// X ← φ(k+1, k) X (Eq. 4) for the transform (R, p) of link k in link k+1:
+// F ← R F, N ← R N + p × F (30 operations).
+template <typename S>
+[[gnu::always_inline]] inline void force_to_parent(const Transform<S>& X, Column<S>& x) {
+  const Mat3<S>& R = X.R;
+  const Vec3<S>& p = X.p;
+  S F[3], N[3];
+  for (int r = 0; r < 3; ++r) {
+    F[r] = R(r, 0) * x.F[0] + R(r, 1) * x.F[1] + R(r, 2) * x.F[2];
+    N[r] = R(r, 0) * x.N[0] + R(r, 1) * x.N[1] + R(r, 2) * x.N[2];
+  }
+  x.N[0] = N[0] + (p[1] * F[2] - p[2] * F[1]);
+  x.N[1] = N[1] + (p[2] * F[0] - p[0] * F[2]);
+  x.N[2] = N[2] + (p[0] * F[1] - p[1] * F[0]);
+  x.F[0] = F[0];
+  x.F[1] = F[1];
+  x.F[2] = F[2];
+}
+
+// H(j) X for column r of joint j's H*(j): a·N of a revolute joint, a·F of a
+// prismatic one (H* = [a; 0] or [0; a]), the full 6-dot otherwise.
+template <typename S>
+[[gnu::always_inline]] inline S joint_row(const Joint<S>& joint, const JointMatrix<S>& H, int r,
+                                          const Column<S>& x) {
+  const Vec3<S>& a = joint.axis;
+  if (joint.type == JointType::kRevolute) return a[0] * x.N[0] + a[1] * x.N[1] + a[2] * x.N[2];
+  if (joint.type == JointType::kPrismatic) return a[0] * x.F[0] + a[1] * x.F[1] + a[2] * x.F[2];
+  const auto h = H.col(r);
+  return h[0] * x.N[0] + h[1] * x.N[1] + h[2] * x.N[2] + h[3] * x.F[0] + h[4] * x.F[1] +
+         h[5] * x.F[2];
+}
+
+}  // namespace
+
 template <typename S>
 void crba(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q, MatOut<S> mass_matrix) {
   check_vector<S>(q, model.nq(), "q");
@@ -22,22 +72,49 @@ void crba(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q, MatOut<S> 
     throw InputError("mass_matrix must be " + std::to_string(model.nv()) + " x " +
                      std::to_string(model.nv()));
   update_joint_frames(model, ws, q);
-  composite_inertias(model, ws);
-  // Eq. 28, for each k (storage i): X(k) = R(k) H*(k), 𝔐(k, k) = H(k) X(k); then
-  // towards the base X(j) = φ(j, j−1) X(j−1) and 𝔐(j, k) = 𝔐*(k, j) = H(j) X(j).
-  for (int i = 0; i < model.n_links(); ++i) {
+  const int n = model.n_links();
+  // tip-to-base (paper: k = 1 … n), R(0) = 0
+  InertiaParameters<S> R;
+  for (int i = n - 1; i >= 0; --i) {
+    // Eq. 25: R(k) = φ(k, k−1) R(k−1) φ*(k, k−1) + M(k), on the 10 parameters.
+    // NOTE(deviation): that form takes the rotations of φ as orthogonal (m R Rᵀ
+    // = m I). A model read in double and cast to long double has rotations
+    // orthogonal to 1e-16 only, which long double resolves: there the dense
+    // congruence of composite_inertias keeps 𝔐 equal to the other long double
+    // routes (rnea, aba) to long double rounding. Float and double cannot see it.
+    if constexpr (std::is_same_v<S, long double>) {
+      ws.R[i] = model.link(i).M;
+      if (i + 1 < n) ws.R[i] += ws.X[i + 1].inertia_to_parent(ws.R[i + 1]);
+    } else {
+      const auto M = InertiaParameters<S>::from_matrix(model.link(i).M);
+      if (i + 1 < n) {
+        R = R.to_parent(ws.X[i + 1]);
+        R += M;
+      } else {
+        R = M;
+      }
+      R.to_matrix(ws.R[i]);
+    }
+    // Eq. 28, for each column c of H*(k): X(k) = R(k) H*(k) e_c, 𝔐(k, k) = H(k) X(k);
+    // then towards the base X(j) = φ(j, j−1) X(j−1) and 𝔐(j, k) = H(j) X(j). Rows
+    // j < i are the upper triangle, mirrored below.
     const Joint<S>& ji = model.link(i).joint;
-    JointMatrix<S> X = ws.R[i] * ws.H[i];
-    mass_matrix.block(ji.iv, ji.iv, ji.nv, ji.nv) = ws.H[i].transpose() * X;
-    for (int j = i - 1; j >= 0; --j) {
-      const Joint<S>& jj = model.link(j).joint;
-      X = ws.X[j + 1].force_block_to_parent(X);
-      mass_matrix.block(jj.iv, ji.iv, jj.nv, ji.nv) = ws.H[j].transpose() * X;
-      mass_matrix.block(ji.iv, jj.iv, ji.nv, jj.nv) =
-          mass_matrix.block(jj.iv, ji.iv, jj.nv, ji.nv).transpose();
+    for (int c = 0; c < ji.nv; ++c) {
+      const Eigen::Index col = ji.iv + c;
+      Column<S> X = column_of<S>(ws.R[i] * ws.H[i].col(c));
+      for (int r = 0; r <= c; ++r) mass_matrix(ji.iv + r, col) = joint_row(ji, ws.H[i], r, X);
+      for (int j = i - 1; j >= 0; --j) {
+        const Joint<S>& jj = model.link(j).joint;
+        force_to_parent(ws.X[j + 1], X);
+        for (int r = 0; r < jj.nv; ++r) mass_matrix(jj.iv + r, col) = joint_row(jj, ws.H[j], r, X);
+      }
     }
   }
-  mass_matrix.diagonal() += model.armature();
+  const Eigen::Index nv = model.nv();
+  for (Eigen::Index c = 0; c < nv; ++c) {
+    for (Eigen::Index r = 0; r < c; ++r) mass_matrix(c, r) = mass_matrix(r, c);
+    mass_matrix(c, c) += model.armature()[c];
+  }
 }
 
 #define SOADYN_INSTANTIATE(S)                                       \

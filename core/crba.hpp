@@ -1,8 +1,18 @@
 // The composite-rigid-body mass matrix (Eq. 25, 28): 𝔐 = H φ M φ* H*, built
-// from the CRB inertias R(k) without forming φ. O(n²) in the worst case;
-// allocates nothing. Joint armature is added to the diagonal.
+// from the CRB inertias R(k) without forming φ. Joint armature is added to the
+// diagonal.
 //
-// q: nq; mass_matrix: nv × nv (output, pre-sized), full symmetric.
+// q: nq; mass_matrix: nv × nv (output, pre-sized, any outer stride), full
+// symmetric: the upper triangle (storage rows of inboard joints) is computed,
+// the lower one mirrored. Leaves ws.X, ws.H (update_joint_frames) and ws.R
+// (the composite inertias, equal to composite_inertias' to rounding) current.
+// Allocates nothing.
+//
+// Cost: per link, R(k) by the 10-parameter congruence of
+// core/inertia_parameters.hpp (≈ 80 operations; long double keeps the dense
+// one, see crba.cpp); per entry above the diagonal one force shift
+// X(j) = φ(j, j−1) X(j−1) (30 operations) and, for a 1-DOF joint j, one
+// 3-dot H(j) X(j). O(n²) in all.
 #pragma once
 
 #include "core/chain.hpp"
@@ -11,7 +21,8 @@
 namespace soadyn {
 
 // tip-to-base (paper: k = 1 … n), Eq. 25: R(k) = φ(k, k−1) R(k−1) φ*(k, k−1) + M(k).
-// Fills ws.R; needs update_joint_frames first.
+// Fills ws.R with the dense 6×6 congruence (the reference form the CRB inverse
+// dynamics and the preconditioners use); needs update_joint_frames first.
 template <typename S>
 void composite_inertias(const Chain<S>& model, Workspace<S>& ws);
 

@@ -23,12 +23,29 @@ void check_vector(const VecIn<S>& x, Eigen::Index size, const char* what) {
 
 template <typename S>
 void update_joint_frames(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q) {
+  using std::cos;
+  using std::sin;
   for (int i = 0; i < model.n_links(); ++i) {
     const Link<S>& l = model.link(i);
     const S* qi = q.data() + l.joint.iq;
-    Transform<S> X_J;
-    joint_transform_and_matrix(l.joint, qi, X_J, ws.H[i]);
-    ws.X[i] = l.X_tree * X_J;
+    const Vec3<S>& a = l.joint.axis;
+    // 1-DOF joints written out (the bits of the general path below, without
+    // its 6-column joint motion): X = X_tree X_J, H* = [a; 0] or [0; a].
+    if (l.joint.type == JointType::kRevolute) {
+      // X_J = Rot(a, θ) = c I + (1 − c) a aᵀ + s ã (Rodrigues), no offset
+      const S c = cos(qi[0]), s = sin(qi[0]);
+      const Mat3<S> R_J = c * Mat3<S>::Identity() + (S(1) - c) * a * a.transpose() + s * skew(a);
+      ws.X[i] = {l.X_tree.R * R_J, l.X_tree.p};
+      ws.H[i] = spatial<S>(a, Vec3<S>::Zero());
+    } else if (l.joint.type == JointType::kPrismatic) {
+      // X_J = (I, a θ)
+      ws.X[i] = {l.X_tree.R, l.X_tree.p + l.X_tree.R * Vec3<S>(qi[0] * a)};
+      ws.H[i] = spatial<S>(Vec3<S>::Zero(), a);
+    } else {
+      Transform<S> X_J;
+      joint_transform_and_matrix(l.joint, qi, X_J, ws.H[i]);
+      ws.X[i] = l.X_tree * X_J;
+    }
   }
 }
 
