@@ -6,11 +6,12 @@ template <typename S>
 Workspace<S>::Workspace(const Chain<S>& model) {
   const std::size_t n = model.links().size();
   for (auto* v : {&X, &X_world}) v->resize(n);
+  l_base.assign(n, Vec3<S>::Zero());
   for (auto* v : {&V, &alpha, &a, &b, &f, &y, &z, &zplus}) v->assign(n, Vec6<S>::Zero());
   for (auto* v : {&R, &P, &Pplus}) v->assign(n, Mat6<S>::Zero());
   for (const Link<S>& l : model.links()) {
     const int r = l.joint.nv;
-    for (auto* v : {&H, &G, &Z_minv}) v->emplace_back(JointMatrix<S>::Zero(6, r));
+    for (auto* v : {&H, &H_base, &G, &Z_minv}) v->emplace_back(JointMatrix<S>::Zero(6, r));
     for (auto* v : {&D, &Dinv, &Lambda_inv}) v->emplace_back(SmallMat<S>::Zero(r, r));
     nu.emplace_back(SmallVec<S>::Zero(r));
   }

@@ -35,6 +35,10 @@ struct Workspace {
   std::vector<Mat6<S>> R;
   std::vector<Vec6<S>> y;
   std::vector<SmallMat<S>> Lambda_inv;
+  // CRB mass matrix (core/crba.cpp): H*(k) and l(k+1, k) (the offset of link i
+  // from link i−1) in the base frame's axes.
+  std::vector<JointMatrix<S>> H_base;
+  std::vector<Vec3<S>> l_base;
   // Articulated-body quantities (Eq. 45, 46, 61): P, P⁺, z, z⁺, D(k) = H P H*,
   // D⁻¹, G, ν; and the row factors Z*(k), 6 × r_v, of 𝔐⁻¹ (Lemma 6,
   // core/minv.hpp).
