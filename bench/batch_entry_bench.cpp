@@ -8,7 +8,10 @@
 //       same states already in SoA form (B > 1), or the one-lane kernel (B = 1)
 //   BM_Core/<aba|rnea|crba>/<model>          core/ on one state (the scalar reference)
 //
-// with <model> = panda, ur5, random/n:64. Items processed = states, so the
+// with <model> = panda, ur5, random/n:64, and for the CRB mass matrix also
+// random/n:256 (BM_Core/crba and the one-lane BM_Kernel/crba/…/batch:1 only:
+// a 256-link batch of 1024 mass matrices would be 0.5 GB), so that core::crba
+// is timed against the kernel at 7, 64 and 256 links. Items processed = states, so the
 // states/s columns compare directly: the per-call cost of an entry point is
 // BM_Entry/…/batch:1 against BM_Kernel/…/batch:1 (target ≤ 2×), the batched
 // throughput BM_Entry/…/batch:1024 against BM_Core (issue 15's targets: id
@@ -160,6 +163,13 @@ void register_all() {
                                    [&one, k](benchmark::State& st) { core_reference(st, one, k); });
     }
   }
+  Fixture& long_chain = fixture("random/n:256", 1);
+  benchmark::RegisterBenchmark(
+      "BM_Kernel/crba/random/n:256/batch:1",
+      [&long_chain](benchmark::State& st) { kernel(st, long_chain, "crba"); });
+  benchmark::RegisterBenchmark("BM_Core/crba/random/n:256", [&long_chain](benchmark::State& st) {
+    core_reference(st, long_chain, "crba");
+  });
 }
 
 }  // namespace
