@@ -9,10 +9,13 @@
 // Allocates nothing.
 //
 // Cost: per link, R(k) by the 10-parameter congruence of
-// core/inertia_parameters.hpp (≈ 80 operations; long double keeps the dense
-// one, see crba.cpp); per entry above the diagonal one force shift
-// X(j) = φ(j, j−1) X(j−1) (30 operations) and, for a 1-DOF joint j, one
-// 3-dot H(j) X(j). O(n²) in all.
+// core/inertia_parameters.hpp (≈ 130 operations against ≈ 860 dense) and
+// the link's pose, H*(k) and offset in the base frame's axes; per entry above
+// the diagonal one moment shift N ← N + l × F (9 operations: in the base axes
+// φ does not rotate) and, for a 1-DOF joint, one 3-dot H(j) X(j). O(n²) with
+// that constant. Long double keeps each link's axes and the dense congruence
+// (30 and ≈ 860 operations; crba.cpp says why). Fills ws.X_world and the
+// crba-only ws.H_base, ws.l_base on the way (float, double).
 #pragma once
 
 #include "core/chain.hpp"

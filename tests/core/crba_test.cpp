@@ -72,7 +72,7 @@ MatX<long double> newton_euler_mass_matrix(const Chain<long double>& model,
 // own rounding (in float also that of the model's parameters to float, one
 // ε_f each), plus ε_ld·… of the reference. Each entry is a sum over at most n
 // links of products of a few transforms and inertias, with rounding of a few
-// n ε relative to that scale (measured ≤ 2.1 n ε over these chains, n up to 96,
+// n ε relative to that scale (measured ≤ 2.3 n ε over these chains, n up to 96,
 // in every precision); 16 n ε leaves a wide margin, and a wrong term is O(1).
 // κ(𝔐) does not enter: 𝔐 is a forward product, not a solve.
 template <typename S>

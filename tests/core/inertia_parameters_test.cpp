@@ -1,5 +1,5 @@
 // InertiaParameters (core/inertia_parameters.hpp) against the dense 6×6 forms
-// it replaces: the round trip to M(O), M(O) x, and the congruence
+// it replaces: the round trip to a symmetric M(O), M(O) x, and the congruence
 // φ M φ* (Eq. 25) against Transform::inertia_to_parent on random bodies and
 // rigid transforms.
 #include "core/inertia_parameters.hpp"
@@ -37,7 +37,8 @@ constexpr double kTol = 32 * kEps<double>;
 TEST(InertiaParameters, RoundTripsTheSpatialInertia) {
   Random r{std::mt19937_64(1)};
   for (int t = 0; t < 20; ++t) {
-    const Mat6<double> M = r.body().spatial_matrix();
+    const Mat6<double> M_cached = r.body().spatial_matrix();  // symmetric to rounding
+    const Mat6<double> M = (M_cached + M_cached.transpose()) / 2;
     Mat6<double> back;
     InertiaParameters<double>::from_matrix(M).to_matrix(back);
     EXPECT_EQ(back, M);
