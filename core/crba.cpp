@@ -135,11 +135,11 @@ void crba(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q, MatOut<S> 
   for (int i = n - 1; i >= 0; --i) {
     // Eq. 25: R(k) = φ(k, k−1) R(k−1) φ*(k, k−1) + M(k), on the 10 parameters.
     // NOTE(deviation): that form, and carrying X in the base axes below, take
-    // the rotations of φ as orthogonal (m R Rᵀ = m I, Rᵀ = R⁻¹). A model read
-    // in double and cast to long double has rotations orthogonal to 1e-16
-    // only, which long double resolves: there the dense congruence and each
-    // link's own axes keep 𝔐 equal to the other long double routes (rnea,
-    // aba) to long double rounding. Float and double cannot see it.
+    // the rotations of φ as orthogonal (m R Rᵀ = m I, Rᵀ = R⁻¹) and M(k) as
+    // symmetric. A model read in double and cast to long double has both only
+    // to 1e-16, which long double resolves: there the dense congruence and
+    // each link's own axes keep 𝔐 equal to the other long double routes
+    // (rnea, aba) to long double rounding. Float and double cannot see it.
     if constexpr (kBaseAxes<S>) {
       const auto M = InertiaParameters<S>::from_matrix(model.link(i).M);
       if (i + 1 < n) {
