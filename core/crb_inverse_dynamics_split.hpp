@@ -16,7 +16,9 @@
 //     f_link(k) = M(k) α_b(k) + b(k);
 //     Eq. 29b: α_q(k) = φ*(k+1, k) α_q(k+1) + H*(k) β̇(k),   α_q(n+1) = 0.
 //   pass B, tip-to-base (paper: k = 1 … n), per link:
-//     Eq. 25: R(k) = φ(k, k−1) R(k−1) φ*(k, k−1) + M(k);
+//     Eq. 25: R(k) = φ(k, k−1) R(k−1) φ*(k, k−1) + M(k), on the 10 inertial
+//       parameters (core/inertia_parameters.hpp) in float and double, the
+//       dense 6×6 congruence in long double; stored as 6×6 in ws.R;
 //     Eq. 29a: y_q(k) = φ(k, k−1) [y_q(k−1) + R(k−1) H*(k−1) β̇(k−1)].
 //   meet, any link once both passes have passed it: f_q(k) = R(k) α_q(k) + y_q(k).
 //   tail, tip-to-base, after pass A and the meetings:
@@ -62,8 +64,8 @@ void crb_split_base_to_tip(const Chain<S>& model, Workspace<S>& ws, CrbSplitScra
                            const VecIn<S>& q, const VecIn<S>& v, const VecIn<S>& qdd, int first,
                            int last);
 
-// Pass B over links [first, last), tip to base; link last − 1 reads link last.
-// Needs the frames of [first, last + 1).
+// Pass B over links [first, last), tip to base; link last − 1 reads link last
+// (its ws.R, ws.y). Needs the frames of [first, last + 1).
 template <typename S>
 void crb_split_tip_to_base(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& qdd, int first,
                            int last);

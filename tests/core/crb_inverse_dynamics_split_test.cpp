@@ -8,9 +8,11 @@
 #include <limits>
 #include <string>
 #include <thread>
+#include <typeinfo>
 
 #include "core/crb_inverse_dynamics.hpp"
 #include "core/error.hpp"
+#include "core/kinematics.hpp"
 #include "core/random_chain.hpp"
 #include "core/rnea.hpp"
 #include "tests/support/matchers.hpp"
@@ -63,6 +65,39 @@ TEST(CrbInverseDynamicsSplit, EqualsRneaAndCrbInFloatAndLongDouble) {
   for (const Chain<double>& model : models()) {
     expect_equals_rnea_and_crb<float>(model);
     expect_equals_rnea_and_crb<long double>(model);
+  }
+}
+
+// Pass B's R(k) (the 10-parameter congruence in float and double, the dense
+// one in long double) against Eq. 25 written here on 6×6 matrices with the
+// reference congruence φ R φ* of Transform::inertia_to_parent. Each link's congruence rounds to a
+// few ε of ‖R(k)‖ and the errors accumulate over at most n links: 64 n ε of the largest entry
+// leaves a wide margin; a wrong or missing term of the congruence (m p, the parallel-axis terms, a
+// transposed R) is O(1) relative.
+template <typename S>
+void expect_composite_inertias_equal_dense(const Chain<double>& model_f64) {
+  const Chain<S> model = model_f64.cast<S>();
+  Workspace<S> ws(model), dense(model);  // dense: its frames only
+  CrbSplitScratch<S> scratch(model);
+  const RandomState s = random_state(model_f64, 4, 2.0);
+  const VecX<S> q = s.q.cast<S>(), v = s.v.cast<S>(), qdd = s.u.cast<S>();
+  VecX<S> tau(model.nv());
+  crb_inverse_dynamics_split(model, ws, scratch, q, v, qdd, tau);
+  update_joint_frames(model, dense, q);
+  Mat6<S> R = Mat6<S>::Zero();  // R(0) = 0
+  for (int i = model.n_links() - 1; i >= 0; --i) {
+    // R(k) = φ(k, k−1) R(k−1) φ*(k, k−1) + M(k)
+    R = (i + 1 < model.n_links() ? dense.X[i + 1].inertia_to_parent(R) : R) + model.link(i).M;
+    EXPECT_TRUE(is_near(ws.R[i], R, id_rtol(model)))
+        << model.name() << " link " << i << " (" << typeid(S).name() << ")";
+  }
+}
+
+TEST(CrbInverseDynamicsSplit, PassBCompositeInertiasEqualTheDenseCongruence) {
+  for (const Chain<double>& model : models()) {
+    expect_composite_inertias_equal_dense<float>(model);
+    expect_composite_inertias_equal_dense<double>(model);
+    expect_composite_inertias_equal_dense<long double>(model);
   }
 }
 
