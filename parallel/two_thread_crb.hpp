@@ -61,10 +61,13 @@ inline constexpr int kTwoThreadCrbIdMinLinks = 64;
 // Links per hand-off chunk: one atomic increment per thread and chunk.
 inline constexpr int kCrbChunkLinks = 8;
 // The share of the frames φ, H* (in chunks from the base) the caller computes
-// before its pass; the partner computes the rest before its own. Pass B costs
-// more than pass A (R, Eq. 25), so the caller takes more than half — but no
-// more than the partner's pass reaches before the caller has finished them.
-inline constexpr int kCallerFramesPercent = 75;
+// before its pass; the partner computes the rest before its own. Pass A and
+// the tail cost more than pass B (R on the 10 inertial parameters), so the
+// caller takes less than half — but enough that its pass does not reach the
+// partner's frames before they are done: with F, A the frames' and pass A's
+// cost per link, b F + b A ≥ (1 − b) F, b ≥ F / (2F + A) ≈ 0.24 by the
+// instruction counts of docs/parallel.md; 30 % leaves a margin.
+inline constexpr int kCallerFramesPercent = 30;
 
 // A MassProduct: cg_solve / cg_fd take it for their products 𝔐 p.
 class TwoThreadCrb final : public MassProduct<double> {
