@@ -4,8 +4,9 @@
 //   *_RGiven:    the product 𝔐 p with R fixed, as inside CG,
 //   BM_Split*:   the steps of the split schedule (core/crb_inverse_dynamics_split.hpp)
 //                on one thread, whole and one by one: the critical path of two
-//                threads is about max(¾ frames + pass A, ¼ frames + pass B)
-//                + meet / 2 + tail.
+//                threads is about max(0.3 frames + pass A + tail,
+//                0.7 frames + pass B) plus the meets each thread does
+//                (kCallerFramesPercent = 30; docs/parallel.md).
 //   build/ci/bench/two_thread_crb_bench --benchmark_repetitions=5
 //   --benchmark_report_aggregates_only=true --benchmark_min_time=0.1
 #include <benchmark/benchmark.h>
