@@ -88,7 +88,7 @@ void BM_CrbIdSplit_OneThread_RComputed(benchmark::State& st) {
 void BM_SplitJointFrames(benchmark::State& st) {
   Fixture& f = fixture(static_cast<int>(st.range(0)));
   for (auto _ : st) {
-    crb_split_joint_frames(f.model, f.ws, f.s.q, 0, f.model.n_links());
+    update_joint_frames(f.model, f.ws, f.s.q, 0, f.model.n_links());
     benchmark::DoNotOptimize(f.ws.X.data());
   }
 }

@@ -59,17 +59,6 @@ CrbSplitScratch<S>::CrbSplitScratch(const Chain<S>& model) {
 }
 
 template <typename S>
-void crb_split_joint_frames(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q, int first,
-                            int last) {
-  for (int i = first; i < last; ++i) {
-    const Link<S>& l = model.link(i);
-    Transform<S> X_J;
-    joint_transform_and_matrix(l.joint, q.data() + l.joint.iq, X_J, ws.H[i]);
-    ws.X[i] = l.X_tree * X_J;
-  }
-}
-
-template <typename S>
 void crb_split_base_to_tip(const Chain<S>& model, Workspace<S>& ws, CrbSplitScratch<S>& scratch,
                            const VecIn<S>& q, const VecIn<S>& v, const VecIn<S>& qdd, int first,
                            int last) {
@@ -164,27 +153,26 @@ void crb_inverse_dynamics_split(const Chain<S>& model, Workspace<S>& ws,
                                 const VecIn<S>& qdd, VecOut<S> tau) {
   check_inverse_dynamics_inputs(model, q, v, qdd, tau.size());
   const int n = model.n_links();
-  crb_split_joint_frames(model, ws, q, 0, n);
+  update_joint_frames(model, ws, q, 0, n);
   crb_split_base_to_tip(model, ws, scratch, q, v, qdd, 0, n);
   crb_split_tip_to_base(model, ws, qdd, 0, n);
   crb_split_meet(ws, 0, n);
   crb_split_tail(model, ws, scratch, qdd, tau, 0, n);
 }
 
-#define SOADYN_INSTANTIATE(S)                                                                      \
-  template struct CrbSplitScratch<S>;                                                              \
-  template void crb_split_base_to_tip(const Chain<S>&, Workspace<S>&, CrbSplitScratch<S>&,         \
-                                      const VecIn<S>&, const VecIn<S>&, const VecIn<S>&, int,      \
-                                      int);                                                        \
-  template void crb_split_joint_frames(const Chain<S>&, Workspace<S>&, const VecIn<S>&, int, int); \
-  template void crb_split_tip_to_base(const Chain<S>&, Workspace<S>&, const VecIn<S>&, int, int);  \
-  template void crb_split_meet(Workspace<S>&, int, int);                                           \
-  template void crb_split_tail(const Chain<S>&, Workspace<S>&, CrbSplitScratch<S>&,                \
-                               const VecIn<S>&, VecOut<S>, int, int);                              \
-  template void check_inverse_dynamics_inputs(const Chain<S>&, const VecIn<S>&, const VecIn<S>&,   \
-                                              const VecIn<S>&, Eigen::Index);                      \
-  template void crb_inverse_dynamics_split(const Chain<S>&, Workspace<S>&, CrbSplitScratch<S>&,    \
-                                           const VecIn<S>&, const VecIn<S>&, const VecIn<S>&,      \
+#define SOADYN_INSTANTIATE(S)                                                                     \
+  template struct CrbSplitScratch<S>;                                                             \
+  template void crb_split_base_to_tip(const Chain<S>&, Workspace<S>&, CrbSplitScratch<S>&,        \
+                                      const VecIn<S>&, const VecIn<S>&, const VecIn<S>&, int,     \
+                                      int);                                                       \
+  template void crb_split_tip_to_base(const Chain<S>&, Workspace<S>&, const VecIn<S>&, int, int); \
+  template void crb_split_meet(Workspace<S>&, int, int);                                          \
+  template void crb_split_tail(const Chain<S>&, Workspace<S>&, CrbSplitScratch<S>&,               \
+                               const VecIn<S>&, VecOut<S>, int, int);                             \
+  template void check_inverse_dynamics_inputs(const Chain<S>&, const VecIn<S>&, const VecIn<S>&,  \
+                                              const VecIn<S>&, Eigen::Index);                     \
+  template void crb_inverse_dynamics_split(const Chain<S>&, Workspace<S>&, CrbSplitScratch<S>&,   \
+                                           const VecIn<S>&, const VecIn<S>&, const VecIn<S>&,     \
                                            VecOut<S>);
 SOADYN_INSTANTIATE(float)
 SOADYN_INSTANTIATE(double)

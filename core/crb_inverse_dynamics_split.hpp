@@ -52,11 +52,6 @@ struct CrbSplitScratch {
   std::vector<Vec6<S>> f_bias;   // f_b(k)
 };
 
-// φ(k+1, k), H*(k) of links [first, last) into ws.X, ws.H (as update_joint_frames).
-template <typename S>
-void crb_split_joint_frames(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q, int first,
-                            int last);
-
 // Pass A over links [first, last), base to tip; link first reads link first − 1.
 // Needs the frames of [first, last).
 template <typename S>

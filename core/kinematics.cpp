@@ -23,9 +23,15 @@ void check_vector(const VecIn<S>& x, Eigen::Index size, const char* what) {
 
 template <typename S>
 void update_joint_frames(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q) {
+  update_joint_frames(model, ws, q, 0, model.n_links());
+}
+
+template <typename S>
+void update_joint_frames(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q, int first,
+                         int last) {
   using std::cos;
   using std::sin;
-  for (int i = 0; i < model.n_links(); ++i) {
+  for (int i = first; i < last; ++i) {
     const Link<S>& l = model.link(i);
     const S* qi = q.data() + l.joint.iq;
     const Vec3<S>& a = l.joint.axis;
@@ -95,14 +101,15 @@ void velocities_and_coriolis(const Chain<S>& model, Workspace<S>& ws, const VecI
   }
 }
 
-#define SOADYN_INSTANTIATE(S)                                                            \
-  template void check_vector<S>(const VecIn<S>&, Eigen::Index, const char*);             \
-  template void update_joint_frames(const Chain<S>&, Workspace<S>&, const VecIn<S>&);    \
-  template void forward_kinematics(const Chain<S>&, Workspace<S>&, const VecIn<S>&);     \
-  template Transform<S> frame_pose(const Chain<S>&, const Workspace<S>&, int);           \
-  template Vec6<S> coriolis_term(const Transform<S>&, const Vec6<S>&, const Vec6<S>&,    \
-                                 const Vec6<S>&);                                        \
-  template void velocities_and_coriolis(const Chain<S>&, Workspace<S>&, const VecIn<S>&, \
+#define SOADYN_INSTANTIATE(S)                                                                   \
+  template void check_vector<S>(const VecIn<S>&, Eigen::Index, const char*);                    \
+  template void update_joint_frames(const Chain<S>&, Workspace<S>&, const VecIn<S>&);           \
+  template void update_joint_frames(const Chain<S>&, Workspace<S>&, const VecIn<S>&, int, int); \
+  template void forward_kinematics(const Chain<S>&, Workspace<S>&, const VecIn<S>&);            \
+  template Transform<S> frame_pose(const Chain<S>&, const Workspace<S>&, int);                  \
+  template Vec6<S> coriolis_term(const Transform<S>&, const Vec6<S>&, const Vec6<S>&,           \
+                                 const Vec6<S>&);                                               \
+  template void velocities_and_coriolis(const Chain<S>&, Workspace<S>&, const VecIn<S>&,        \
                                         const VecIn<S>&);
 SOADYN_INSTANTIATE(float)
 SOADYN_INSTANTIATE(double)

@@ -11,6 +11,10 @@ namespace soadyn {
 // Fills ws.X (link in parent) and ws.H for configuration q (size nq). O(n).
 template <typename S>
 void update_joint_frames(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q);
+// The same for links [first, last) only (the two-thread CRB splits them).
+template <typename S>
+void update_joint_frames(const Chain<S>& model, Workspace<S>& ws, const VecIn<S>& q, int first,
+                         int last);
 
 // update_joint_frames, then ws.X_world: each link's pose in the base frame.
 template <typename S>

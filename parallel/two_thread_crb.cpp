@@ -86,7 +86,7 @@ void TwoThreadCrb::partner_pass(const Job& j) {
   const int boundary = frames_boundary(n);
   if (j.kind == Kind::kInverseDynamics) {
     // the tip part's φ, H*
-    crb_split_joint_frames(*j.model, *j.ws, *j.q, boundary, n);
+    update_joint_frames(*j.model, *j.ws, *j.q, boundary, n);
     partner_frames_.store(posted_.load(std::memory_order_relaxed), std::memory_order_release);
   }
   for (int c = chunks - 1; c >= 0; --c) {
@@ -174,7 +174,7 @@ void TwoThreadCrb::inverse_dynamics(const Chain<double>& model, Workspace<double
   post(j);
   const int boundary = frames_boundary(n);
   // the base part's φ, H*
-  crb_split_joint_frames(model, ws, q, 0, boundary);
+  update_joint_frames(model, ws, q, 0, boundary);
   caller_frames_.store(posted_.load(std::memory_order_relaxed), std::memory_order_release);
   const int chunks = (n + kCrbChunkLinks - 1) / kCrbChunkLinks;
   for (int c = 0; c < chunks; ++c) {

@@ -138,7 +138,7 @@ TEST(CrbInverseDynamicsSplit, TheTwoPassesAreIndependent) {
       for (Vec6<double>& x : *a) x = nan;
     for (Mat6<double>& R : ws.R) R.setConstant(std::numeric_limits<double>::quiet_NaN());
   };
-  crb_split_joint_frames(model, ws, s.q, 0, n);
+  update_joint_frames(model, ws, s.q, 0, n);
   poison();
   crb_split_tip_to_base(model, ws, s.u, 0, n);  // B first
   crb_split_base_to_tip(model, ws, scratch, s.q, s.v, s.u, 0, n);
@@ -165,7 +165,7 @@ TEST(CrbInverseDynamicsSplit, LinkByLinkEqualsWholePasses) {
   const RandomState s = random_state(model, 2);
   VecX<double> expected(model.nv()), actual(model.nv());
   crb_inverse_dynamics_split(model, ws, scratch, s.q, s.v, s.u, expected);
-  for (int i = n - 1; i >= 0; --i) crb_split_joint_frames(model, ws, s.q, i, i + 1);
+  for (int i = n - 1; i >= 0; --i) update_joint_frames(model, ws, s.q, i, i + 1);
   for (int i = 0; i < n; ++i) crb_split_base_to_tip(model, ws, scratch, s.q, s.v, s.u, i, i + 1);
   for (int i = n - 1; i >= 0; --i) crb_split_tip_to_base(model, ws, s.u, i, i + 1);
   for (int i = 0; i < n; ++i) crb_split_meet(ws, i, i + 1);
